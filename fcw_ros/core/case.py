@@ -1,0 +1,345 @@
+# Copyright 2026 The fcw_ros Authors
+# SPDX-License-Identifier: Apache-2.0
+"""The case model of SPEC.md section 1: validation, resampling, dict conversion.
+
+A :class:`Case` that exists has been validated and its two tracks share one uniform
+grid ``t_k = (k - K) * DT`` ending exactly at ``t = 0`` (the first contact).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+import math
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+import shapely
+
+from fcw_ros.core.errors import CaseError
+
+FORMAT = 'fcw-case/1'
+DT = 0.01
+G = 9.81
+SCENARIOS = ('CN', 'CF', 'L', 'TL', 'TR', 'OTHER')
+SCENARIO_LABELS = (*SCENARIOS, 'UNKNOWN')
+SCENARIO_NAMES = {
+    'CN': 'crossing nearside',
+    'CF': 'crossing farside',
+    'L': 'longitudinal',
+    'TL': 'turning left',
+    'TR': 'turning right',
+    'OTHER': 'other',
+    'UNKNOWN': 'unclassified',
+}
+CYCLIST_LENGTH = 1.9
+CYCLIST_WIDTH = 0.5
+TRACK_FIELDS = ('t', 'x', 'y', 'yaw', 'speed')
+_TIME_TOL = 1e-6
+
+FloatArray = NDArray[np.float64]
+
+
+@dataclass(frozen=True, eq=False)
+class Track:
+    """Sampled motion of one agent: centre of its box, heading of its long axis, speed."""
+
+    t: FloatArray
+    x: FloatArray
+    y: FloatArray
+    yaw: FloatArray
+    speed: FloatArray
+
+    def __len__(self) -> int:
+        return int(self.t.shape[0])
+
+    def to_dict(self) -> dict[str, list[float]]:
+        return {name: getattr(self, name).tolist() for name in TRACK_FIELDS}
+
+
+@dataclass(frozen=True, eq=False)
+class Agent:
+    """A road user: bounding box length and width (m) and its track."""
+
+    length: float
+    width: float
+    track: Track
+
+    def to_dict(self) -> dict[str, Any]:
+        return {'length': self.length, 'width': self.width, 'track': self.track.to_dict()}
+
+
+@dataclass(frozen=True, eq=False)
+class Occluder:
+    """A static obstacle to the line of sight; ``polygon`` is an (N, 2) array of x, y."""
+
+    id: str
+    kind: str
+    polygon: FloatArray
+
+    def to_dict(self) -> dict[str, Any]:
+        return {'id': self.id, 'kind': self.kind, 'polygon': self.polygon.tolist()}
+
+
+@dataclass(frozen=True, eq=False)
+class Case:
+    """One reconstructed accident on the common grid (validated)."""
+
+    case_id: str
+    scenario: str
+    weight: float
+    car: Agent
+    cyclist: Agent
+    occluders: tuple[Occluder, ...] = ()
+    original_brake_time: float | None = None
+    meta: Mapping[str, Any] = field(default_factory=dict)
+
+    @property
+    def t(self) -> FloatArray:
+        """The common time grid (s), ending at 0."""
+        return self.car.track.t
+
+    @property
+    def n_samples(self) -> int:
+        return len(self.car.track)
+
+    def to_dict(self) -> dict[str, Any]:
+        """The fcw-case/1 JSON object of this case."""
+        out: dict[str, Any] = {
+            'format': FORMAT,
+            'case_id': self.case_id,
+            'scenario': self.scenario,
+            'weight': self.weight,
+            'original_brake_time': self.original_brake_time,
+            'car': self.car.to_dict(),
+            'cyclist': self.cyclist.to_dict(),
+            'occluders': [o.to_dict() for o in self.occluders],
+        }
+        if self.meta:
+            out['meta'] = dict(self.meta)
+        return out
+
+    def with_scenario(self, scenario: str) -> Case:
+        """A copy with another scenario label (e.g. after classification)."""
+        if scenario not in SCENARIO_LABELS:
+            raise CaseError(self.case_id, 'scenario', f'unknown scenario {scenario!r}')
+        return Case(self.case_id, scenario, self.weight, self.car, self.cyclist,
+                    self.occluders, self.original_brake_time, self.meta)
+
+
+def grid(n_before: int) -> FloatArray:
+    """The grid of ``n_before + 1`` samples ``-n_before * DT, ..., 0``."""
+    return (np.arange(n_before + 1, dtype=np.float64) - n_before) * DT
+
+
+def _real(case_id: str, name: str, value: Any, *, source: str | None) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise CaseError(case_id, name, f'expected a number, got {type(value).__name__}',
+                        source=source)
+    number = float(value)
+    if not math.isfinite(number):
+        raise CaseError(case_id, name, f'must be finite, got {number}', source=source)
+    return number
+
+
+def _array(case_id: str, name: str, value: Any, *, source: str | None) -> FloatArray:
+    if isinstance(value, np.ndarray):
+        arr = value.astype(np.float64, copy=False)
+    elif isinstance(value, Sequence) and not isinstance(value, (str, bytes)):
+        try:
+            arr = np.asarray(value, dtype=np.float64)
+        except (TypeError, ValueError) as exc:
+            raise CaseError(case_id, name, f'expected an array of numbers ({exc})',
+                            source=source) from None
+    else:
+        raise CaseError(case_id, name, f'expected an array, got {type(value).__name__}',
+                        source=source)
+    if arr.ndim != 1:
+        raise CaseError(case_id, name, f'expected a 1-D array, got shape {arr.shape}',
+                        source=source)
+    if arr.size and not np.all(np.isfinite(arr)):
+        bad = int(np.flatnonzero(~np.isfinite(arr))[0])
+        raise CaseError(case_id, name, f'contains NaN or inf (index {bad})', source=source)
+    return arr
+
+
+def _wrap(angle: FloatArray) -> FloatArray:
+    """Wrap angles to (-pi, pi]."""
+    wrapped = np.mod(angle + np.pi, 2.0 * np.pi) - np.pi
+    return np.where(wrapped == -np.pi, np.pi, wrapped)
+
+
+def interp_yaw(t_new: FloatArray, t: FloatArray, yaw: FloatArray) -> FloatArray:
+    """Shortest-arc interpolation of headings."""
+    unwrapped = yaw[0] + np.concatenate(([0.0], np.cumsum(_wrap(np.diff(yaw)))))
+    return np.interp(t_new, t, unwrapped)
+
+
+def parse_track(case_id: str, name: str, raw: Any, *, source: str | None = None) -> Track:
+    """Validate a raw track mapping (not yet resampled)."""
+    if not isinstance(raw, Mapping):
+        raise CaseError(case_id, name, 'expected an object with t, x, y, yaw, speed',
+                        source=source)
+    arrays = {}
+    for key in TRACK_FIELDS:
+        if key not in raw:
+            raise CaseError(case_id, f'{name}.{key}', 'missing', source=source)
+        arrays[key] = _array(case_id, f'{name}.{key}', raw[key], source=source)
+    n = arrays['t'].shape[0]
+    for key in TRACK_FIELDS[1:]:
+        if arrays[key].shape[0] != n:
+            raise CaseError(case_id, f'{name}.{key}',
+                            f'length {arrays[key].shape[0]} differs from t ({n})', source=source)
+    if n < 2:
+        raise CaseError(case_id, f'{name}.t', f'needs at least 2 samples, got {n}',
+                        source=source)
+    if np.any(np.diff(arrays['t']) <= 0.0):
+        bad = int(np.flatnonzero(np.diff(arrays['t']) <= 0.0)[0]) + 1
+        raise CaseError(case_id, f'{name}.t', f'not strictly increasing (index {bad})',
+                        source=source)
+    if np.any(arrays['speed'] < 0.0):
+        bad = int(np.flatnonzero(arrays['speed'] < 0.0)[0])
+        raise CaseError(case_id, f'{name}.speed', f'negative speed (index {bad})',
+                        source=source)
+    if arrays['t'][-1] < -_TIME_TOL:
+        raise CaseError(case_id, f'{name}.t',
+                        f'track ends at t = {arrays["t"][-1]:g} s and does not reach t = 0',
+                        source=source)
+    if arrays['t'][0] > -DT + _TIME_TOL:
+        raise CaseError(case_id, f'{name}.t',
+                        f'track starts at t = {arrays["t"][0]:g} s: no pre-crash samples',
+                        source=source)
+    return Track(**arrays)
+
+
+def resample(track: Track, t_new: FloatArray) -> Track:
+    """Linear in position and speed, shortest-arc in yaw, onto ``t_new``."""
+    return Track(
+        t=t_new,
+        x=np.interp(t_new, track.t, track.x),
+        y=np.interp(t_new, track.t, track.y),
+        yaw=_wrap(interp_yaw(t_new, track.t, track.yaw)),
+        speed=np.interp(t_new, track.t, track.speed),
+    )
+
+
+def _on_grid(track: Track, t_grid: FloatArray) -> bool:
+    return bool(len(track) == t_grid.shape[0]
+                and np.allclose(track.t, t_grid, rtol=0.0, atol=1e-9))
+
+
+def common_grid(tracks: Sequence[Track]) -> FloatArray:
+    """The largest grid ending at 0 covered by every track."""
+    start = max(float(tr.t[0]) for tr in tracks)
+    n_before = int(math.floor(-start / DT + 1e-6))
+    return grid(n_before)
+
+
+def parse_agent(case_id: str, name: str, raw: Any, *, source: str | None = None,
+                default_size: tuple[float, float] | None = None) -> tuple[float, float, Track]:
+    if not isinstance(raw, Mapping):
+        raise CaseError(case_id, name, 'expected an object', source=source)
+    sizes = []
+    for i, key in enumerate(('length', 'width')):
+        if key not in raw or raw[key] is None:
+            if default_size is None:
+                raise CaseError(case_id, f'{name}.{key}', 'missing', source=source)
+            sizes.append(default_size[i])
+            continue
+        value = _real(case_id, f'{name}.{key}', raw[key], source=source)
+        if value <= 0.0:
+            raise CaseError(case_id, f'{name}.{key}', f'must be > 0, got {value:g}',
+                            source=source)
+        sizes.append(value)
+    track = parse_track(case_id, f'{name}.track', raw.get('track'), source=source)
+    return sizes[0], sizes[1], track
+
+
+def parse_occluder(case_id: str, index: int, raw: Any, *, source: str | None = None) -> Occluder:
+    name = f'occluders[{index}]'
+    if not isinstance(raw, Mapping):
+        raise CaseError(case_id, name, 'expected an object', source=source)
+    occ_id = str(raw.get('id', f'occluder-{index}'))
+    kind = str(raw.get('kind', 'unknown'))
+    poly_raw = raw.get('polygon')
+    try:
+        poly = np.asarray(poly_raw, dtype=np.float64)
+    except (TypeError, ValueError):
+        raise CaseError(case_id, f'{name}.polygon', 'expected a list of [x, y] points',
+                        source=source) from None
+    if poly.ndim != 2 or poly.shape[1] != 2:
+        raise CaseError(case_id, f'{name}.polygon', 'expected a list of [x, y] points',
+                        source=source)
+    if not np.all(np.isfinite(poly)):
+        raise CaseError(case_id, f'{name}.polygon', 'contains NaN or inf', source=source)
+    if poly.shape[0] > 1 and np.array_equal(poly[0], poly[-1]):
+        poly = poly[:-1]
+    if poly.shape[0] < 3:
+        raise CaseError(case_id, f'{name}.polygon',
+                        f'needs at least 3 points, got {poly.shape[0]}', source=source)
+    shape = shapely.Polygon(poly)
+    if not shape.is_valid:
+        raise CaseError(case_id, f'{name}.polygon',
+                        f'not a valid polygon ({shapely.is_valid_reason(shape)})', source=source)
+    return Occluder(occ_id, kind, poly)
+
+
+def case_from_dict(raw: Any, *, source: str | None = None) -> Case:
+    """Validate an fcw-case/1 object and put both tracks on the common grid.
+
+    :raises CaseError: naming the case and the offending field
+    """
+    if not isinstance(raw, Mapping):
+        raise CaseError('?', '(case)', 'expected a JSON object', source=source)
+    case_id_raw = raw.get('case_id')
+    if not isinstance(case_id_raw, str) or not case_id_raw:
+        raise CaseError('?', 'case_id', 'missing or not a non-empty string', source=source)
+    case_id = case_id_raw
+    fmt = raw.get('format', FORMAT)
+    if fmt != FORMAT:
+        raise CaseError(case_id, 'format', f'expected {FORMAT!r}, got {fmt!r}', source=source)
+    scenario = raw.get('scenario', 'UNKNOWN')
+    if scenario is None:
+        scenario = 'UNKNOWN'
+    if scenario not in SCENARIO_LABELS:
+        raise CaseError(case_id, 'scenario',
+                        f'unknown scenario {scenario!r} (expected one of {SCENARIO_LABELS})',
+                        source=source)
+    weight = _real(case_id, 'weight', raw.get('weight', 1.0), source=source)
+    if weight <= 0.0:
+        raise CaseError(case_id, 'weight', f'must be > 0, got {weight:g}', source=source)
+    brake = raw.get('original_brake_time')
+    brake_time = None if brake is None else _real(case_id, 'original_brake_time', brake,
+                                                  source=source)
+    car_l, car_w, car_track = parse_agent(case_id, 'car', raw.get('car'), source=source)
+    cyc_l, cyc_w, cyc_track = parse_agent(case_id, 'cyclist', raw.get('cyclist'), source=source,
+                                          default_size=(CYCLIST_LENGTH, CYCLIST_WIDTH))
+    occ_raw = raw.get('occluders', [])
+    if occ_raw is None:
+        occ_raw = []
+    if not isinstance(occ_raw, Sequence) or isinstance(occ_raw, (str, bytes)):
+        raise CaseError(case_id, 'occluders', 'expected a list', source=source)
+    occluders = tuple(parse_occluder(case_id, i, o, source=source) for i, o in enumerate(occ_raw))
+    meta = raw.get('meta', {})
+    if not isinstance(meta, Mapping):
+        raise CaseError(case_id, 'meta', 'expected an object', source=source)
+    return build_case(case_id, scenario, weight,
+                      (car_l, car_w, car_track), (cyc_l, cyc_w, cyc_track),
+                      occluders, brake_time, meta)
+
+
+def build_case(case_id: str, scenario: str, weight: float,
+               car: tuple[float, float, Track], cyclist: tuple[float, float, Track],
+               occluders: Sequence[Occluder] = (), original_brake_time: float | None = None,
+               meta: Mapping[str, Any] | None = None) -> Case:
+    """Assemble a case from validated parts, resampling both tracks onto the common grid."""
+    t_grid = common_grid([car[2], cyclist[2]])
+    if t_grid.shape[0] < 2:
+        raise CaseError(case_id, 'track.t', 'car and cyclist tracks overlap by less than one step')
+    tracks = [tr if _on_grid(tr, t_grid) else resample(tr, t_grid)
+              for tr in (car[2], cyclist[2])]
+    tracks = [Track(t_grid, tr.x, tr.y, tr.yaw, tr.speed) for tr in tracks]
+    return Case(case_id, scenario, weight,
+                Agent(car[0], car[1], tracks[0]), Agent(cyclist[0], cyclist[1], tracks[1]),
+                tuple(occluders), original_brake_time, dict(meta or {}))

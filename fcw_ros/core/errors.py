@@ -1,0 +1,49 @@
+# Copyright 2026 The fcw_ros Authors
+# SPDX-License-Identifier: Apache-2.0
+"""One exception hierarchy for the whole project."""
+
+from __future__ import annotations
+
+
+class FcwError(Exception):
+    """Base class of every error raised by fcw_ros."""
+
+
+class CaseError(FcwError, ValueError):
+    """A case violates SPEC.md section 1.
+
+    :param case_id: id of the offending case ('?' when it has none yet)
+    :param field: dotted path of the offending field, e.g. ``car.track.speed``
+    :param reason: what is wrong with it
+    :param source: optional origin, e.g. ``cases.jsonl:12``
+    """
+
+    def __init__(self, case_id: str, field: str, reason: str, *, source: str | None = None):
+        self.case_id = case_id
+        self.field = field
+        self.reason = reason
+        self.source = source
+        where = f'{source}: ' if source else ''
+        super().__init__(f'{where}case {case_id!r}: field {field!r}: {reason}')
+
+
+class ParameterError(FcwError, ValueError):
+    """An invalid simulation parameter (FOV, trigger, reaction, range, ...)."""
+
+    def __init__(self, name: str, reason: str):
+        self.name = name
+        self.reason = reason
+        super().__init__(f'parameter {name!r}: {reason}')
+
+
+class FormatError(FcwError, ValueError):
+    """A file (case file, CSV, bag) that cannot be read at all, or a bad line in it."""
+
+    def __init__(self, path: str, reason: str, *, line: int | None = None, field: str | None = None):
+        self.path = path
+        self.line = line
+        self.field = field
+        self.reason = reason
+        where = path if line is None else f'{path}:{line}'
+        what = f'field {field!r}: ' if field else ''
+        super().__init__(f'{where}: {what}{reason}')
