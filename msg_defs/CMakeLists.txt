@@ -1,0 +1,46 @@
+cmake_minimum_required(VERSION 3.16)
+project(fcw_msgs)
+
+if(NOT CMAKE_C_STANDARD)
+  set(CMAKE_C_STANDARD 99)
+endif()
+if(NOT CMAKE_CXX_STANDARD)
+  set(CMAKE_CXX_STANDARD 17)
+endif()
+
+find_package(ament_cmake REQUIRED)
+find_package(rosidl_default_generators REQUIRED)
+find_package(std_msgs REQUIRED)
+
+# The ROS 2 Jazzy wheels from PyPI export the Python typesupport targets of their
+# message packages with the include directories of the machine that built them
+# (/opt/python/...). Point them at this machine's Python and NumPy headers.
+find_package(Python3 REQUIRED COMPONENTS Interpreter Development NumPy)
+foreach(_dep std_msgs builtin_interfaces)
+  if(TARGET ${_dep}::${_dep}__rosidl_generator_py)
+    set_target_properties(${_dep}::${_dep}__rosidl_generator_py PROPERTIES
+      INTERFACE_INCLUDE_DIRECTORIES "${Python3_INCLUDE_DIRS};${Python3_NumPy_INCLUDE_DIRS}")
+  endif()
+endforeach()
+
+set(msg_files
+  "msg/AgentTrack.msg"
+  "msg/Occluder.msg"
+  "msg/Scenario.msg"
+  "msg/DetectionSeries.msg"
+  "msg/Detections.msg"
+  "msg/Warning.msg"
+  "msg/Warnings.msg"
+  "msg/BrakeCommand.msg"
+  "msg/BrakeCommands.msg"
+  "msg/Outcome.msg"
+  "msg/Outcomes.msg"
+)
+
+rosidl_generate_interfaces(${PROJECT_NAME}
+  ${msg_files}
+  DEPENDENCIES std_msgs
+)
+
+ament_export_dependencies(rosidl_default_runtime)
+ament_package()
