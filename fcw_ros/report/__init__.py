@@ -1,0 +1,16 @@
+# Copyright 2026 The fcw_ros Authors
+# SPDX-License-Identifier: Apache-2.0
+"""Results a person can look at: the sweep report (figures, tables, report.md/html), bird's-eye
+renders of one case, and viewer-ready MCAP bags of chosen cases.
+
+Submodules: :mod:`~fcw_ros.report.style` (one plotting style), :mod:`~fcw_ros.report.tables`
+(reading the sweep's CSVs, derived tables, the paper's numbers),
+:mod:`~fcw_ros.report.figures`, :mod:`~fcw_ros.report.document` (Markdown / HTML),
+:mod:`~fcw_ros.report.report` (``report`` executable), :mod:`~fcw_ros.report.render`
+(``render`` executable) and :mod:`~fcw_ros.report.scenes` (viewer MCAP).  Importing this
+package imports none of them (matplotlib and rosbags load only when used).
+"""
+
+from __future__ import annotations
+
+__all__ = ['document', 'figures', 'render', 'report', 'scenes', 'style', 'tables']

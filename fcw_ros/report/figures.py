@@ -1,0 +1,312 @@
+# Copyright 2026 The fcw_ros Authors
+# SPDX-License-Identifier: Apache-2.0
+"""The report's figures: the equivalents of the paper's Figures 5 and 6 (mitigation against
+avoidance for every combination), avoidance heatmaps, and impact-speed reduction.
+
+Every function draws from the sweep's tables (:mod:`fcw_ros.report.tables`) and writes one
+PNG of a fixed pixel size (see the ``*_size`` functions) in the style of
+:mod:`fcw_ros.report.style`.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+import math
+from pathlib import Path
+
+from matplotlib.artist import Artist
+from matplotlib.axes import Axes
+from matplotlib.figure import Figure
+from matplotlib.lines import Line2D
+from matplotlib.patches import Patch
+import numpy as np
+
+from fcw_ros.report import style
+from fcw_ros.report.tables import (
+    GROUP_NAMES,
+    GROUP_ORDER,
+    OutcomeEntry,
+    PAPER_ALL_POINTS,
+    PAPER_BEST,
+    PAPER_BEST_COMBINATION,
+    SummaryTable,
+)
+
+SCATTER_SIZE = (800, 560)
+HEATMAP_PANEL_WIDTH = 250
+HEATMAP_HEIGHT = 330
+SPEED_WIDTH = 800
+MPS_TO_KMH = 3.6
+
+
+def scatter_size() -> tuple[int, int]:
+    """Pixel size (width, height) of a Figure 5/6 equivalent."""
+    return SCATTER_SIZE
+
+
+def heatmap_size(n_reactions: int) -> tuple[int, int]:
+    """Pixel size of an avoidance heatmap figure with one panel per reaction time."""
+    return 150 + HEATMAP_PANEL_WIDTH * max(1, n_reactions), HEATMAP_HEIGHT
+
+
+def speed_reduction_size(n_groups: int) -> tuple[int, int]:
+    """Pixel size of the impact-speed reduction figure with ``n_groups`` rows."""
+    return SPEED_WIDTH, 150 + 55 * max(1, n_groups)
+
+
+FOOTER_PX = 16
+
+
+def _footer(fig: Figure, source: str | None) -> None:
+    """Write the data source in a strip at the bottom, kept free by the layout engine."""
+    if not source:
+        return
+    strip = FOOTER_PX / (fig.get_figheight() * fig.dpi)
+    engine = fig.get_layout_engine()
+    if engine is not None:
+        engine.set(rect=(0.0, strip, 1.0, 1.0 - strip))
+    fig.text(0.01, 0.004, f'data: {source}', fontsize=7.5, color='#555555', ha='left',
+             va='bottom')
+
+
+def _group_title(table: SummaryTable, group: str) -> str:
+    name = GROUP_NAMES.get(group, group)
+    label = name if group == 'ALL' else f'{group} ({name})'
+    return f'{label}, n = {table.n_cases(group)} cases'
+
+
+def scatter_figure(table: SummaryTable, group: str, path: Path, *, dpi: int = style.REPORT_DPI,
+                   source: str | None = None, show_paper: bool = True) -> Path:
+    """Mitigation rate against avoidance rate for every combination of one group.
+
+    Colour = FOV, marker = trigger TTC, fill shade = reaction time (darker = faster); the
+    points of one FOV and trigger are joined in reaction order.  The paper's published points
+    for this group are drawn as black stars when the grid holds their combination.
+
+    :param table: the sweep's summary
+    :param group: 'ALL' or a scenario code
+    :param path: PNG file to write
+    :param dpi: resolution; the pixel size is :func:`scatter_size`
+    :param source: data source label written in the figure's footer
+    :param show_paper: draw the paper's points
+    """
+    rows = table.of_group(group)
+    n_reactions = len(table.reactions)
+    with style.style():
+        fig = style.new_figure(*SCATTER_SIZE, dpi)
+        ax = fig.add_subplot()
+        max_mitigated = 0.0
+        for i, fov in enumerate(table.fovs):
+            for j, trigger in enumerate(table.triggers):
+                line = [table.get(group, (fov, trigger, r)) for r in table.reactions]
+                pts = [(e.avoided_rate * 100, e.mitigated_rate * 100, k)
+                       for k, e in enumerate(line) if e is not None]
+                if not pts:
+                    continue
+                ax.plot([p[0] for p in pts], [p[1] for p in pts], color=style.fov_colour(i),
+                        alpha=0.35, linewidth=1.0, zorder=2)
+                for x, y, k in pts:
+                    max_mitigated = max(max_mitigated, y)
+                    ax.scatter([x], [y], s=70, marker=style.trigger_marker(j),
+                               facecolor=style.point_fill(i, k, n_reactions),
+                               edgecolor=style.fov_colour(i), linewidth=1.3, zorder=3)
+        paper_points: list[tuple[float, float, str]] = []
+        if show_paper:
+            if group == 'ALL':
+                for combo, (avoided, mitigated) in PAPER_ALL_POINTS.items():
+                    if table.get(group, combo) is not None:
+                        paper_points.append((avoided, mitigated, _combo_text(combo)))
+            elif group in PAPER_BEST and table.get(group, PAPER_BEST_COMBINATION) is not None:
+                avoided, mitigated = PAPER_BEST[group]
+                paper_points.append((avoided, mitigated, _combo_text(PAPER_BEST_COMBINATION)))
+        for n, (x, y, text) in enumerate(paper_points):
+            max_mitigated = max(max_mitigated, y)
+            ax.scatter([x], [y], s=150, marker='*', color=style.PAPER_COLOUR, zorder=4)
+            ax.annotate(f'paper: {text}', (x, y), xytext=(-10, 14 + 13 * n),
+                        textcoords='offset points', ha='right', fontsize=7.5,
+                        color=style.PAPER_COLOUR, zorder=5,
+                        bbox={'boxstyle': 'square,pad=0.1', 'facecolor': 'white',
+                              'edgecolor': 'none', 'alpha': 0.8},
+                        arrowprops={'arrowstyle': '-', 'color': '#555555', 'linewidth': 0.6})
+        y_top = max(10.0, 10.0 * math.ceil(max_mitigated * 1.15 / 10.0))
+        for no_effect in (80, 60, 40, 20):
+            affected = 100 - no_effect
+            ax.plot([0, affected], [affected, 0], color='#BBBBBB', linewidth=0.7,
+                    linestyle=':', zorder=1)
+            if affected <= y_top:
+                ax.text(1, affected - 1.5, f'no effect {no_effect} %', fontsize=7,
+                        color='#888888', va='top')
+            else:
+                ax.text(affected - y_top + 1, y_top - 1.5, f'no effect {no_effect} %',
+                        fontsize=7, color='#888888', va='top')
+        ax.set_xlim(0, 100)
+        ax.set_ylim(0, y_top)
+        ax.set_xlabel('avoidance rate (% of cases, weighted)')
+        ax.set_ylabel('mitigation rate (% of cases, weighted)')
+        ax.set_title(f'Mitigation vs avoidance per parameter combination: '
+                     f'{_group_title(table, group)}')
+        _scatter_legends(fig, ax, table, with_paper=bool(paper_points))
+        _footer(fig, source)
+        out = style.save_png(fig, path, dpi)
+    return out
+
+
+def _combo_text(combo: Sequence[float]) -> str:
+    return (f'FOV {style.fmt_value(combo[0])}\N{DEGREE SIGN}, {style.fmt_value(combo[1])} s, '
+            f'DR {style.fmt_value(combo[2])} s')
+
+
+def _scatter_legends(fig: Figure, ax: Axes, table: SummaryTable, *, with_paper: bool) -> None:
+    n_reactions = len(table.reactions)
+    handles: list[Artist] = [Patch(color='none', label='FOV (colour)')]
+    handles += [Patch(facecolor=style.fov_colour(i), edgecolor=style.fov_colour(i),
+                      label=f'{style.fmt_value(f)}\N{DEGREE SIGN}')
+                for i, f in enumerate(table.fovs)]
+    handles.append(Patch(color='none', label='FCW trigger (marker)'))
+    handles += [Line2D([], [], linestyle='none', marker=style.trigger_marker(j),
+                       markerfacecolor='#666666', markeredgecolor='#333333', markersize=7,
+                       label=f'TTC {style.fmt_value(t)} s')
+                for j, t in enumerate(table.triggers)]
+    handles.append(Patch(color='none', label='reaction DR (shade)'))
+    handles += [Patch(facecolor=style.lighten('#444444',
+                                              style.reaction_lightening(k, n_reactions)),
+                      edgecolor='#444444', label=f'{style.fmt_value(r)} s')
+                for k, r in enumerate(table.reactions)]
+    if with_paper:
+        handles.append(Line2D([], [], linestyle='none', marker='*', color=style.PAPER_COLOUR,
+                              markersize=10, label="paper's result"))
+    ax.legend(handles=handles, loc='upper left', bbox_to_anchor=(1.01, 1.0),
+              frameon=False, handlelength=1.4, borderaxespad=0.0)
+
+
+def heatmap_figure(table: SummaryTable, group: str, path: Path, *,
+                   dpi: int = style.REPORT_DPI, source: str | None = None) -> Path:
+    """Avoidance rate over FOV x trigger TTC, one panel per reaction time, fixed 0-100 %.
+
+    :param table: the sweep's summary
+    :param group: 'ALL' or a scenario code
+    :param path: PNG file to write; the pixel size is :func:`heatmap_size`
+    """
+    n_panels = max(1, len(table.reactions))
+    with style.style():
+        fig = style.new_figure(*heatmap_size(n_panels), dpi)
+        axes = fig.subplots(1, n_panels, squeeze=False, sharey=True)[0]
+        image = None
+        for k, reaction in enumerate(table.reactions):
+            ax = axes[k]
+            values = heatmap_values(table, group, reaction)
+            image = ax.imshow(values, cmap=style.HEATMAP_CMAP, vmin=0.0, vmax=100.0,
+                              origin='lower', aspect='auto')
+            for (r, c), value in np.ndenumerate(values):
+                if math.isnan(value):
+                    continue
+                rgba = image.cmap(image.norm(value))
+                luminance = 0.299 * rgba[0] + 0.587 * rgba[1] + 0.114 * rgba[2]
+                ax.text(c, r, f'{value:.0f}', ha='center', va='center', fontsize=8.5,
+                        color='black' if luminance > 0.5 else 'white')
+            ax.set_xticks(range(len(table.triggers)),
+                          [style.fmt_value(t) for t in table.triggers])
+            ax.set_yticks(range(len(table.fovs)), [style.fmt_value(f) for f in table.fovs])
+            ax.set_xlabel('FCW trigger TTC (s)')
+            if k == 0:
+                ax.set_ylabel('FOV half-angle (deg)')
+            ax.set_title(f'reaction DR {style.fmt_value(reaction)} s')
+            ax.grid(False)
+        if image is not None:
+            bar = fig.colorbar(image, ax=list(axes), shrink=0.9)
+            bar.set_label('avoidance rate (%)')
+        fig.suptitle(f'Avoidance rate: {_group_title(table, group)}')
+        _footer(fig, source)
+        out = style.save_png(fig, path, dpi)
+    return out
+
+
+def heatmap_values(table: SummaryTable, group: str, reaction: float) -> np.ndarray:
+    """Avoidance rate (%) of ``group`` at ``reaction``: rows FOV, columns trigger (NaN if
+    the combination is missing)."""
+    values = np.full((len(table.fovs), len(table.triggers)), np.nan)
+    for r, fov in enumerate(table.fovs):
+        for c, trigger in enumerate(table.triggers):
+            entry = table.get(group, (fov, trigger, reaction))
+            if entry is not None:
+                values[r, c] = entry.avoided_rate * 100.0
+    return values
+
+
+def weighted_quantiles(values: np.ndarray, weights: np.ndarray,
+                       quantiles: Sequence[float]) -> np.ndarray:
+    """Quantiles of a weighted sample (midpoint rule on the weighted empirical CDF)."""
+    order = np.argsort(values, kind='stable')
+    values = values[order]
+    weights = weights[order]
+    cdf = (np.cumsum(weights) - 0.5 * weights) / np.sum(weights)
+    return np.interp(np.asarray(quantiles, dtype=np.float64), cdf, values)
+
+
+def speed_reduction_stats(outcomes: Sequence[OutcomeEntry]) -> dict[str, dict[str, float]]:
+    """Weighted statistics of the impact-speed reduction (m/s) of mitigated simulations per
+    scenario (all combinations pooled): n, mean, p5, q1, median, q3, p95."""
+    groups: dict[str, list[tuple[float, float]]] = {}
+    for row in outcomes:
+        if row.outcome != 'mitigated':
+            continue
+        groups.setdefault(row.scenario, []).append((row.speed_reduction_mps, row.weight))
+    stats = {}
+    for group in sorted(groups, key=lambda g: (GROUP_ORDER.index(g) if g in GROUP_ORDER
+                                                 else len(GROUP_ORDER), g)):
+        data = np.asarray(groups[group], dtype=np.float64)
+        values, weights = data[:, 0], data[:, 1]
+        p5, q1, med, q3, p95 = weighted_quantiles(values, weights, (0.05, 0.25, 0.5, 0.75, 0.95))
+        stats[group] = {'n': float(values.size),
+                        'mean': float(np.average(values, weights=weights)),
+                        'p5': float(p5), 'q1': float(q1), 'median': float(med),
+                        'q3': float(q3), 'p95': float(p95)}
+    return stats
+
+
+def speed_reduction_figure(outcomes: Sequence[OutcomeEntry], path: Path, *,
+                           dpi: int = style.REPORT_DPI, source: str | None = None) -> Path:
+    """Distribution of the impact-speed reduction of mitigated simulations per scenario.
+
+    One box per scenario (weighted quartiles; whiskers 5th to 95th percentile; diamond =
+    mean), all parameter combinations pooled.
+
+    :param outcomes: rows of outcomes.csv
+    :param path: PNG file to write; the pixel size is :func:`speed_reduction_size`
+    """
+    stats = speed_reduction_stats(outcomes)
+    groups = list(stats)
+    with style.style():
+        fig = style.new_figure(*speed_reduction_size(len(groups)), dpi)
+        ax = fig.add_subplot()
+        if groups:
+            boxes = [{'label': f'{g} (n = {int(stats[g]["n"])})', 'med': stats[g]['median'],
+                      'q1': stats[g]['q1'], 'q3': stats[g]['q3'],
+                      'whislo': stats[g]['p5'], 'whishi': stats[g]['p95'],
+                      'mean': stats[g]['mean'], 'fliers': []} for g in groups]
+            ax.bxp(boxes, orientation='horizontal', showmeans=True, patch_artist=True,
+                   widths=0.6,
+                   boxprops={'facecolor': style.OUTCOME_COLOURS['mitigated'],
+                             'edgecolor': '#333333'},
+                   medianprops={'color': '#000000', 'linewidth': 1.5},
+                   meanprops={'marker': 'D', 'markerfacecolor': 'white',
+                              'markeredgecolor': '#000000', 'markersize': 5})
+            ax.invert_yaxis()
+            top = max(s['p95'] for s in stats.values())
+            ax.set_xlim(0.0, max(1.0, top * 1.1))
+        else:
+            ax.text(0.5, 0.5, 'no mitigated simulation in outcomes.csv', ha='center',
+                    va='center', transform=ax.transAxes)
+            ax.set_yticks([])
+            ax.set_xlim(0.0, 1.0)
+        ax.set_xlabel('impact-speed reduction (m/s)')
+        ax.set_ylabel('scenario (mitigated simulations)')
+        secondary = ax.secondary_xaxis('top', functions=(lambda v: v * MPS_TO_KMH,
+                                                         lambda v: v / MPS_TO_KMH))
+        secondary.set_xlabel('impact-speed reduction (km/h)')
+        ax.set_title('Impact-speed reduction of mitigated cases, all parameter combinations '
+                     'pooled\n(box: weighted quartiles, whiskers: 5th-95th percentile, '
+                     'diamond: mean)', fontsize=9.5)
+        _footer(fig, source)
+        out = style.save_png(fig, path, dpi)
+    return out

@@ -1,0 +1,459 @@
+# Copyright 2026 The fcw_ros Authors
+# SPDX-License-Identifier: Apache-2.0
+"""The ``report`` executable: figures, tables, report.md and a self-contained report.html
+from a sweep's output directory (summary.csv, outcomes.csv, optional run.json).
+
+Every number shown comes from summary.csv (rates, means) or outcomes.csv (scenario mix,
+impact-speed distribution); the paper's numbers (SPEC.md section 9) are labelled as the
+paper's and shown only beside a combination our grid holds.
+"""
+
+from __future__ import annotations
+
+import argparse
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from datetime import datetime, timezone
+from pathlib import Path
+import sys
+
+import fcw_ros
+from fcw_ros.core.errors import FcwError, FormatError
+from fcw_ros.report import figures, style
+from fcw_ros.report.document import (
+    BulletList,
+    Document,
+    Heading,
+    Image,
+    Para,
+    Table,
+    to_html,
+    to_markdown,
+)
+from fcw_ros.report.tables import (
+    check_summary,
+    GROUP_NAMES,
+    OutcomeEntry,
+    PAPER_ALL_POINTS,
+    PAPER_AVOIDANCE_RANGE,
+    PAPER_BEST,
+    PAPER_BEST_COMBINATION,
+    PAPER_FOV50_DR09,
+    PAPER_FOV50_DR09_FOV,
+    PAPER_FOV50_DR09_REACTION,
+    PAPER_LABEL,
+    PAPER_MITIGATION_RANGE,
+    PAPER_N_CASES,
+    PAPER_SCENARIO_MIX,
+    pct,
+    read_outcomes,
+    read_run_info,
+    read_summary,
+    RunInfo,
+    scenario_mix,
+    SummaryEntry,
+    SummaryTable,
+)
+
+SUMMARY_FILE = 'summary.csv'
+OUTCOMES_FILE = 'outcomes.csv'
+RUN_FILE = 'run.json'
+FIGURES_DIR = 'figures'
+MD_FILE = 'report.md'
+HTML_FILE = 'report.html'
+
+
+@dataclass
+class ReportFiles:
+    """What :func:`write_report` wrote."""
+
+    markdown: Path
+    html: Path | None
+    figures: dict[str, Path] = field(default_factory=dict)
+    warnings: list[str] = field(default_factory=list)
+
+
+def _combo(entry_or_combo: SummaryEntry | Sequence[float]) -> str:
+    combo = (entry_or_combo.combination if isinstance(entry_or_combo, SummaryEntry)
+             else entry_or_combo)
+    return (f'FOV {style.fmt_value(combo[0])} / FCW {style.fmt_value(combo[1])} s / '
+            f'DR {style.fmt_value(combo[2])} s')
+
+
+def _mps(value: float | None) -> str:
+    return '-' if value is None else f'{value:.2f}'
+
+
+def _paper_pct(value: float | None) -> str:
+    return '-' if value is None else f'{value:.0f}'
+
+
+def _group_label(group: str) -> str:
+    name = GROUP_NAMES.get(group, group)
+    return name if group == 'ALL' else f'{group} ({name})'
+
+
+def parameter_effects(table: SummaryTable, group: str) -> dict[str, float | None]:
+    """Mean change of the avoidance rate (points of %) from the lowest to the highest value of
+    each parameter, averaged over the combinations of the two others (None if the grid has a
+    single value of it)."""
+    axes = {'fov': table.fovs, 'trigger': table.triggers, 'reaction': table.reactions}
+    effects: dict[str, float | None] = {}
+    for position, name in enumerate(axes):
+        values = axes[name]
+        if len(values) < 2:
+            effects[name] = None
+            continue
+        others = [v for i, v in enumerate(axes.values()) if i != position]
+        deltas = []
+        for a in others[0]:
+            for b in others[1]:
+                def at(value: float, a: float = a, b: float = b) -> SummaryEntry | None:
+                    combo = [a, b]
+                    combo.insert(position, value)
+                    return table.get(group, combo)
+                low, high = at(values[0]), at(values[-1])
+                if low is not None and high is not None:
+                    deltas.append(100.0 * (high.avoided_rate - low.avoided_rate))
+        effects[name] = sum(deltas) / len(deltas) if deltas else None
+    return effects
+
+
+def build_document(table: SummaryTable, outcomes: Sequence[OutcomeEntry] | None,
+                   run: RunInfo, figure_paths: dict[str, Path], *,
+                   label: str | None, synthetic: bool) -> tuple[Document, list[str]]:
+    """The report's content (independent of its Markdown or HTML form).
+
+    :param label: the data source label (None if unknown)
+    :param synthetic: whether the cases are synthetic (adds a warning box)
+    """
+    warnings: list[str] = []
+    doc = Document('FCW effectiveness for car-to-cyclist crashes: sweep report')
+    all_n = table.n_cases('ALL') if 'ALL' in table.groups else sum(
+        table.n_cases(g) for g in table.scenarios)
+
+    # -- data source ---------------------------------------------------------------------
+    doc.add(Heading(1, 'Data source'))
+    if label:
+        doc.add(Para(f'Data source: {label}.'))
+    else:
+        doc.add(Para('Data source: not stated (no run.json with a "source" label, and no '
+                     '--source given).', 'note'))
+        warnings.append('data source unknown')
+    if synthetic:
+        doc.add(Para('SYNTHETIC DATA: these cases were generated, they are not reconstructed '
+                     'real accidents. The rates below describe the generated population and '
+                     'are no estimate of real-world FCW effectiveness.', 'note'))
+    facts = [f'cases: {all_n}', f'parameter combinations: '
+             f'{len({e.combination for e in table.entries})} ({len(table.fovs)} FOV x '
+             f'{len(table.triggers)} trigger x {len(table.reactions)} reaction)',
+             'FOV values (half-angle, deg): ' + ', '.join(map(style.fmt_value, table.fovs)),
+             'FCW trigger TTC (s): ' + ', '.join(map(style.fmt_value, table.triggers)),
+             'driver reaction DR (s): ' + ', '.join(map(style.fmt_value, table.reactions))]
+    for key, unit in (('range_m', ' m'), ('decel_mps2', ' m/s^2'), ('visibility', ''),
+                      ('mount_x', ' m'), ('mount_y', ' m')):
+        if key in run.grid:
+            facts.append(f'{key}: {run.grid[key]}{unit}')
+    if run.cases_file:
+        facts.append(f'case file: {run.cases_file}')
+    if run.created:
+        facts.append(f'sweep run: {run.created}')
+    if run.command:
+        facts.append(f'command: {run.command}')
+    if run.versions:
+        facts.append('versions: ' + ', '.join(f'{k} {v}' for k, v in run.versions.items()))
+    facts.append(f'report: fcw_ros {fcw_ros.__version__}, '
+                 f'{datetime.now(timezone.utc).strftime("%Y-%m-%d %H:%M UTC")}')
+    doc.add(BulletList(facts))
+    doc.add(Para(f"Numbers marked \"paper\" are the published results of {PAPER_LABEL}; "
+                 'they are shown only beside the same parameter combination of this run. '
+                 'The paper\'s cases are not public, so agreement is not expected unless '
+                 'this run used the same cases.', 'small'))
+
+    # -- at a glance ---------------------------------------------------------------------
+    doc.add(Heading(1, 'At a glance: best combination per scenario'))
+    rows = []
+    for group in table.groups:
+        best = table.best(group)
+        if best is None:
+            continue
+        rows.append([_group_label(group), str(best.n_cases), style.fmt_value(best.fov_deg),
+                     style.fmt_value(best.trigger_ttc_s), style.fmt_value(best.reaction_s),
+                     pct(best.avoided_rate), pct(best.mitigated_rate),
+                     pct(best.no_effect_rate), _mps(best.mean_speed_reduction_mps)])
+    doc.add(Table(['group', 'cases', 'FOV (deg)', 'FCW (s)', 'DR (s)', 'avoided %',
+                   'mitigated %', 'no effect %', 'mean speed reduction (m/s)'], rows,
+                  caption='Combination with the highest avoided + mitigated rate (ties: '
+                          'higher avoidance); rates weighted, from summary.csv',
+                  left=(0,)))
+    rows = []
+    for group in table.groups:
+        effects = parameter_effects(table, group)
+        rows.append([_group_label(group)] + [
+            '-' if effects[k] is None else f'{effects[k]:+.1f}'
+            for k in ('fov', 'trigger', 'reaction')])
+    def span(values: Sequence[float], unit: str) -> str:
+        return f'{style.fmt_value(values[0])} -> {style.fmt_value(values[-1])} {unit}'
+    doc.add(Table(['group', 'FOV ' + span(table.fovs, 'deg'),
+                   'FCW trigger ' + span(table.triggers, 's (later -> earlier warning)'),
+                   'DR ' + span(table.reactions, 's')],
+                  rows,
+                  caption='Mean change of the avoidance rate (points of %) from the lowest to '
+                          'the highest value of each parameter, the others held fixed',
+                  left=(0,)))
+
+    # -- scenario mix --------------------------------------------------------------------
+    if outcomes is not None:
+        mix = scenario_mix(outcomes)
+        doc.add(Heading(1, 'Scenario mix'))
+        doc.add(Table(['scenario', 'cases', 'share % (weighted)',
+                       f'paper share % (n = {PAPER_N_CASES})'],
+                      [[_group_label(s), str(n), pct(share),
+                        _paper_pct(PAPER_SCENARIO_MIX.get(s))] for s, (n, share) in mix.items()],
+                      left=(0,)))
+
+    # -- figure 5 --------------------------------------------------------------------------
+    doc.add(Heading(1, 'All cases: mitigation against avoidance (paper Figure 5)'))
+    if 'scatter_ALL' in figure_paths:
+        doc.add(Image(figure_paths['scatter_ALL'], 'mitigation vs avoidance, all cases',
+                      'Each point is one parameter combination. Colour: FOV; marker: FCW '
+                      'trigger TTC; fill: reaction time (darker = faster). The no-effect rate '
+                      'is 100 % minus avoided minus mitigated (dotted lines).'))
+    rows = []
+    for combo, (p_avoided, p_mitigated) in PAPER_ALL_POINTS.items():
+        entry = table.get('ALL', combo)
+        if entry is None:
+            continue
+        rows.append([_combo(combo), pct(entry.avoided_rate), pct(entry.mitigated_rate),
+                     _paper_pct(p_avoided), _paper_pct(p_mitigated)])
+    if rows:
+        doc.add(Table(['combination', 'avoided %', 'mitigated %', 'paper avoided %',
+                       'paper mitigated %'], rows,
+                      caption='All cases: this run beside the paper at the combinations it '
+                              'reports', left=(0,)))
+
+    # -- figure 6 --------------------------------------------------------------------------
+    doc.add(Heading(1, 'Per scenario: mitigation against avoidance (paper Figure 6)'))
+    for group in table.scenarios:
+        key = f'scatter_{group}'
+        if key in figure_paths:
+            doc.add(Heading(2, _group_label(group)))
+            doc.add(Image(figure_paths[key], f'mitigation vs avoidance, {group}'))
+
+    # -- table 1 ---------------------------------------------------------------------------
+    doc.add(Heading(1, 'Best combinations (paper Table 1)'))
+    scen = [s for s in table.scenarios]
+    header = ['', 'rate'] + scen
+    rows = []
+    best_row = ['this run: best combination', 'FOV / FCW / DR']
+    avoided_row = ['this run: best combination', 'avoided %']
+    mitigated_row = ['this run: best combination', 'mitigated %']
+    for s in scen:
+        best = table.best(s)
+        best_row.append('-' if best is None else
+                        '/'.join(style.fmt_value(v) for v in best.combination))
+        avoided_row.append('-' if best is None else pct(best.avoided_rate))
+        mitigated_row.append('-' if best is None else pct(best.mitigated_rate))
+    rows += [best_row, avoided_row, mitigated_row]
+    paper_combo = _combo(PAPER_BEST_COMBINATION)
+    if any(table.get(s, PAPER_BEST_COMBINATION) is not None for s in scen):
+        ours = [table.get(s, PAPER_BEST_COMBINATION) for s in scen]
+        rows.append([f'this run: {paper_combo}', 'avoided %']
+                    + [pct(e.avoided_rate) if e else '-' for e in ours])
+        rows.append([f'this run: {paper_combo}', 'mitigated %']
+                    + [pct(e.mitigated_rate) if e else '-' for e in ours])
+        rows.append([f'paper: {paper_combo}', 'avoided %']
+                    + [_paper_pct(PAPER_BEST[s][0]) if s in PAPER_BEST else '-' for s in scen])
+        rows.append([f'paper: {paper_combo}', 'mitigated %']
+                    + [_paper_pct(PAPER_BEST[s][1]) if s in PAPER_BEST else '-' for s in scen])
+    doc.add(Table(header, rows, caption='Best combination per scenario', left=(0, 1)))
+
+    fov50 = [(t, [table.get(s, (PAPER_FOV50_DR09_FOV, t, PAPER_FOV50_DR09_REACTION))
+                  for s in scen]) for t in table.triggers]
+    if any(e is not None for _, entries in fov50 for e in entries):
+        rows = []
+        for trigger, entries in fov50:
+            rows.append([f'this run: FCW {style.fmt_value(trigger)} s', 'avoided %']
+                        + [pct(e.avoided_rate) if e else '-' for e in entries])
+            rows.append([f'this run: FCW {style.fmt_value(trigger)} s', 'mitigated %']
+                        + [pct(e.mitigated_rate) if e else '-' for e in entries])
+        lowest = []
+        for i in range(len(scen)):
+            values = [entries[i].avoided_rate for _, entries in fov50 if entries[i] is not None]
+            lowest.append(pct(min(values)) if values else '-')
+        rows.append(['this run: lowest over FCW triggers', 'avoided %'] + lowest)
+        rows.append(['paper: all FCW triggers', 'avoided %']
+                    + [_paper_pct(PAPER_FOV50_DR09[s][0]) if s in PAPER_FOV50_DR09 else '-'
+                       for s in scen])
+        rows.append(['paper: all FCW triggers', 'mitigated %']
+                    + [_paper_pct(PAPER_FOV50_DR09[s][1]) if s in PAPER_FOV50_DR09 else '-'
+                       for s in scen])
+        doc.add(Table(header, rows,
+                      caption=f'FOV {style.fmt_value(PAPER_FOV50_DR09_FOV)} deg, DR '
+                              f'{style.fmt_value(PAPER_FOV50_DR09_REACTION)} s, every FCW '
+                              'trigger (the paper gives one value for all triggers)',
+                      left=(0, 1)))
+
+    rows = []
+    for s in scen:
+        avoid = table.rate_range(s, 'avoided_rate')
+        mitig = table.rate_range(s, 'mitigated_rate')
+        p_avoid = PAPER_AVOIDANCE_RANGE.get(s)
+        p_mitig = PAPER_MITIGATION_RANGE.get(s)
+        rows.append([_group_label(s),
+                     f'{pct(avoid[0])} - {pct(avoid[1])}' if avoid else '-',
+                     f'{p_avoid[0]:.0f} - {p_avoid[1]:.0f}' if p_avoid else '-',
+                     f'{pct(mitig[0])} - {pct(mitig[1])}' if mitig else '-',
+                     f'{p_mitig[0]:.0f} - {p_mitig[1]:.0f}' if p_mitig else '-'])
+    doc.add(Table(['scenario', 'avoided % (min - max)', 'paper avoided %',
+                   'mitigated % (min - max)', 'paper mitigated %'], rows,
+                  caption='Ranges over the whole grid (the paper\'s over its 36 combinations)',
+                  left=(0,)))
+
+    # -- heatmaps --------------------------------------------------------------------------
+    doc.add(Heading(1, 'Avoidance over FOV and FCW trigger, per reaction time'))
+    for group in table.groups:
+        key = f'heatmap_{group}'
+        if key in figure_paths:
+            doc.add(Image(figure_paths[key], f'avoidance heatmap, {group}'))
+
+    # -- speed reduction -------------------------------------------------------------------
+    doc.add(Heading(1, 'Impact-speed reduction of mitigated cases'))
+    if outcomes is None:
+        doc.add(Para('outcomes.csv not found: no distribution of impact speeds.', 'note'))
+        warnings.append('outcomes.csv missing')
+    else:
+        if 'speed_reduction' in figure_paths:
+            doc.add(Image(figure_paths['speed_reduction'], 'impact-speed reduction'))
+        stats = figures.speed_reduction_stats(outcomes)
+        doc.add(Table(['scenario', 'mitigated simulations', 'mean (m/s)', 'median (m/s)',
+                       'quartiles (m/s)', 'mean (km/h)'],
+                      [[_group_label(g), str(int(s['n'])), f'{s["mean"]:.2f}',
+                        f'{s["median"]:.2f}', f'{s["q1"]:.2f} - {s["q3"]:.2f}',
+                        f'{s["mean"] * figures.MPS_TO_KMH:.1f}'] for g, s in stats.items()],
+                      caption='Mitigated simulations of every combination pooled (weighted)',
+                      left=(0,)))
+
+    # -- full tables -----------------------------------------------------------------------
+    doc.add(Heading(1, 'Appendix: every combination (summary.csv)'))
+    for group in table.groups:
+        rows = [[style.fmt_value(e.fov_deg), style.fmt_value(e.trigger_ttc_s),
+                 style.fmt_value(e.reaction_s), str(e.n_cases), pct(e.avoided_rate),
+                 pct(e.mitigated_rate), pct(e.no_effect_rate),
+                 _mps(e.mean_speed_reduction_mps)] for e in table.of_group(group)]
+        doc.add(Table(['FOV (deg)', 'FCW (s)', 'DR (s)', 'cases', 'avoided %', 'mitigated %',
+                       'no effect %', 'mean speed reduction (m/s)'], rows,
+                      caption=f'{_group_label(group)}', left=()))
+
+    # -- checks ----------------------------------------------------------------------------
+    doc.add(Heading(1, 'Consistency check'))
+    if outcomes is None:
+        doc.add(Para('summary.csv could not be checked: outcomes.csv is missing.'))
+    else:
+        check = check_summary(table, outcomes)
+        if check.ok:
+            doc.add(Para(f'summary.csv agrees with the rates recomputed from outcomes.csv '
+                         f'({check.n_compared} rates compared).'))
+        else:
+            doc.add(Para(f'summary.csv DISAGREES with outcomes.csv in '
+                         f'{len(check.mismatches)} place(s); first: '
+                         f'{check.mismatches[0] if check.mismatches else "nothing compared"}',
+                         'note'))
+            warnings.append('summary.csv disagrees with outcomes.csv')
+    return doc, warnings
+
+
+def data_source(run: RunInfo, source: str | None = None) -> tuple[str | None, bool]:
+    """The data source label (``source`` overrides run.json) and whether it is synthetic
+    (run.json ``synthetic``, or 'synthetic' in either label)."""
+    label = source or run.source
+    synthetic = run.is_synthetic or 'synthetic' in (source or '').lower()
+    return label, synthetic
+
+
+def write_figures(table: SummaryTable, outcomes: Sequence[OutcomeEntry] | None,
+                  figures_dir: Path, *, dpi: int = style.REPORT_DPI,
+                  source: str | None = None) -> dict[str, Path]:
+    """Write every figure of the report; returns name -> path (names ``scatter_<group>``,
+    ``heatmap_<group>``, ``speed_reduction``)."""
+    out: dict[str, Path] = {}
+    for group in table.groups:
+        out[f'scatter_{group}'] = figures.scatter_figure(
+            table, group, figures_dir / f'scatter_{group}.png', dpi=dpi, source=source)
+    for group in table.groups:
+        out[f'heatmap_{group}'] = figures.heatmap_figure(
+            table, group, figures_dir / f'heatmap_avoidance_{group}.png', dpi=dpi,
+            source=source)
+    if outcomes is not None:
+        out['speed_reduction'] = figures.speed_reduction_figure(
+            outcomes, figures_dir / 'speed_reduction_mitigated.png', dpi=dpi, source=source)
+    return out
+
+
+def write_report(out_dir: Path | str, *, source: str | None = None,
+                 dpi: int = style.REPORT_DPI, html: bool = True) -> ReportFiles:
+    """Write figures, report.md and report.html into a sweep's output directory.
+
+    :param out_dir: directory holding summary.csv (required), outcomes.csv and run.json
+        (optional); figures go to ``out_dir/figures``
+    :param source: data source label; overrides ``source`` of run.json
+    :param dpi: figure resolution (pixel sizes scale with it)
+    :param html: also write the self-contained report.html
+    :raises FormatError: when summary.csv is missing or unreadable
+    """
+    out_dir = Path(out_dir)
+    summary_path = out_dir / SUMMARY_FILE
+    if not summary_path.exists():
+        raise FormatError(str(summary_path), 'not found (run the sweep first)')
+    table = SummaryTable(read_summary(summary_path))
+    if not table.entries:
+        raise FormatError(str(summary_path), 'has no rows')
+    outcomes_path = out_dir / OUTCOMES_FILE
+    outcomes = read_outcomes(outcomes_path) if outcomes_path.exists() else None
+    run = read_run_info(out_dir / RUN_FILE)
+    label, synthetic = data_source(run, source)
+    footer = label
+    if synthetic:
+        footer = 'synthetic data' if label is None else (
+            label if 'synthetic' in label.lower() else f'{label} (synthetic)')
+    figure_paths = write_figures(table, outcomes, out_dir / FIGURES_DIR, dpi=dpi, source=footer)
+    doc, warnings = build_document(table, outcomes, run, figure_paths, label=label,
+                                   synthetic=synthetic)
+    md_path = out_dir / MD_FILE
+    md_path.write_text(to_markdown(doc, out_dir), encoding='utf-8')
+    html_path = None
+    if html:
+        html_path = out_dir / HTML_FILE
+        html_path.write_text(to_html(doc), encoding='utf-8')
+    return ReportFiles(md_path, html_path, figure_paths, warnings)
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Entry point of the ``report`` executable."""
+    parser = argparse.ArgumentParser(
+        prog='report', description='Figures, tables, report.md and a self-contained '
+                                   'report.html from a sweep output directory.')
+    parser.add_argument('directory', type=Path,
+                        help='sweep output directory (summary.csv, outcomes.csv, run.json)')
+    parser.add_argument('--source', help='data source label (overrides run.json "source")')
+    parser.add_argument('--dpi', type=int, default=style.REPORT_DPI,
+                        help=f'figure resolution (default {style.REPORT_DPI})')
+    parser.add_argument('--no-html', action='store_true', help='write report.md only')
+    args = parser.parse_args(argv)
+    if args.dpi < 30 or args.dpi > 600:
+        parser.error('--dpi must be between 30 and 600')
+    try:
+        files = write_report(args.directory, source=args.source, dpi=args.dpi,
+                             html=not args.no_html)
+    except FcwError as exc:
+        print(f'report: {exc}', file=sys.stderr)
+        return 2
+    for warning in files.warnings:
+        print(f'report: warning: {warning}', file=sys.stderr)
+    print(f'report: wrote {files.markdown}' + (f' and {files.html}' if files.html else '')
+          + f' ({len(files.figures)} figures in {args.directory / FIGURES_DIR})')
+    return 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())

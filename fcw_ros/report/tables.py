@@ -1,0 +1,429 @@
+# Copyright 2026 The fcw_ros Authors
+# SPDX-License-Identifier: Apache-2.0
+"""The sweep's result tables as the report sees them, the tables derived from them, and the
+paper's published numbers (SPEC.md section 9) to put beside ours.
+
+The report reads only files: ``summary.csv`` and ``outcomes.csv`` (SPEC.md section 8) and an
+optional ``run.json``.  The CSVs are read with :mod:`fcw_ros.core.results` when that module
+exists, else with the minimal reader of this module (same columns, same meaning).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable, Mapping, Sequence
+import csv
+from dataclasses import dataclass, field
+import json
+import math
+from pathlib import Path
+from typing import Any
+
+from fcw_ros.core.errors import FormatError
+
+SUMMARY_COLUMNS = ('scenario', 'fov_deg', 'trigger_ttc_s', 'reaction_s', 'n_cases',
+                   'avoided_rate', 'mitigated_rate', 'no_effect_rate',
+                   'mean_speed_reduction_mps')
+OUTCOME_COLUMNS = ('case_id', 'scenario', 'weight', 'fov_deg', 'trigger_ttc_s', 'reaction_s',
+                   'outcome', 'reason', 'warning_time_s', 'brake_time_s',
+                   'original_impact_speed_mps', 'impact_speed_mps', 'speed_reduction_mps')
+#: Order of the groups in every table and figure; 'ALL' (every case) first.
+GROUP_ORDER = ('ALL', 'CN', 'CF', 'L', 'TL', 'TR', 'OTHER', 'UNKNOWN')
+#: Long names of the groups.
+GROUP_NAMES = {
+    'ALL': 'all cases', 'CN': 'crossing nearside', 'CF': 'crossing farside',
+    'L': 'longitudinal', 'TL': 'turning left', 'TR': 'turning right', 'OTHER': 'other',
+    'UNKNOWN': 'unclassified',
+}
+
+Combination = tuple[float, float, float]
+
+# ---------------------------------------------------------------------------------------------
+# The paper's published numbers (Char et al. 2020, as restated in SPEC.md section 9), percent.
+# ---------------------------------------------------------------------------------------------
+PAPER_LABEL = 'Char et al. (2020), 2261 reconstructed GIDAS-PCM / EDA cases'
+PAPER_N_CASES = 2261
+PAPER_SCENARIO_MIX = {'CN': 33.0, 'CF': 22.0, 'L': 5.0, 'TL': 12.0, 'TR': 22.0, 'OTHER': 6.0}
+#: All cases at two combinations: (FOV, trigger, reaction) -> (avoided %, mitigated %).
+PAPER_ALL_POINTS: dict[Combination, tuple[float, float]] = {
+    (70.0, 2.6, 0.6): (78.0, 4.0),
+    (70.0, 2.6, 1.2): (69.0, 5.0),
+}
+#: The paper's best combination and its rates per scenario (avoided %, mitigated %).
+PAPER_BEST_COMBINATION: Combination = (70.0, 2.6, 0.6)
+PAPER_BEST = {'CN': (81.0, 7.0), 'CF': (93.0, 1.0), 'L': (81.0, 3.0), 'TL': (87.0, 3.0),
+              'TR': (76.0, 3.0)}
+#: FOV 50, DR 0.9, any trigger (one value per scenario in the paper's Table 1).
+PAPER_FOV50_DR09_FOV = 50.0
+PAPER_FOV50_DR09_REACTION = 0.9
+PAPER_FOV50_DR09 = {'CN': (51.0, 15.0), 'CF': (57.0, 17.0), 'L': (50.0, 21.0),
+                    'TL': (68.0, 6.0), 'TR': (56.0, 5.0)}
+#: Ranges over the grid (min %, max %).
+PAPER_AVOIDANCE_RANGE = {'CN': (11.0, 81.0), 'CF': (10.0, 93.0), 'L': (12.0, 81.0),
+                         'TL': (28.0, 87.0), 'TR': (14.0, 76.0)}
+PAPER_MITIGATION_RANGE = {'CN': (5.0, 25.0), 'CF': (1.0, 34.0), 'L': (2.0, 53.0),
+                          'TL': (2.0, 30.0), 'TR': (2.0, 21.0)}
+PAPER_FOVS = (30.0, 50.0, 70.0)
+PAPER_TRIGGERS = (1.7, 2.0, 2.3, 2.6)
+PAPER_REACTIONS = (0.6, 0.9, 1.2)
+
+
+def combo_key(combination: Sequence[float]) -> tuple[float, float, float]:
+    """A lookup key robust to float noise in CSV round trips (values rounded to 1e-6)."""
+    return (round(float(combination[0]), 6), round(float(combination[1]), 6),
+            round(float(combination[2]), 6))
+
+
+def pct(rate: float | None) -> str:
+    """A rate in [0, 1] as the percent text used in every report table (one decimal)."""
+    if rate is None:
+        return '-'
+    return f'{100.0 * rate:.1f}'
+
+
+# ---------------------------------------------------------------------------------------------
+# Rows.
+# ---------------------------------------------------------------------------------------------
+@dataclass(frozen=True)
+class SummaryEntry:
+    """One row of summary.csv (SPEC.md section 8)."""
+
+    scenario: str
+    fov_deg: float
+    trigger_ttc_s: float
+    reaction_s: float
+    n_cases: int
+    avoided_rate: float
+    mitigated_rate: float
+    no_effect_rate: float
+    mean_speed_reduction_mps: float | None
+
+    @property
+    def combination(self) -> Combination:
+        return (self.fov_deg, self.trigger_ttc_s, self.reaction_s)
+
+    @property
+    def affected_rate(self) -> float:
+        """Avoided plus mitigated: the share of cases the warning changes for the better."""
+        return self.avoided_rate + self.mitigated_rate
+
+
+@dataclass(frozen=True)
+class OutcomeEntry:
+    """The columns of outcomes.csv the report uses (SPEC.md section 8)."""
+
+    case_id: str
+    scenario: str
+    weight: float
+    fov_deg: float
+    trigger_ttc_s: float
+    reaction_s: float
+    outcome: str
+    reason: str
+    warning_time_s: float | None
+    brake_time_s: float | None
+    original_impact_speed_mps: float
+    impact_speed_mps: float
+    speed_reduction_mps: float
+
+    @property
+    def combination(self) -> Combination:
+        return (self.fov_deg, self.trigger_ttc_s, self.reaction_s)
+
+
+def _opt_float(text: str | None) -> float | None:
+    if text is None:
+        return None
+    text = text.strip()
+    return None if text == '' else float(text)
+
+
+def _read_rows(path: Path, columns: Sequence[str]) -> list[dict[str, str]]:
+    try:
+        with open(path, newline='', encoding='utf-8') as stream:
+            reader = csv.DictReader(stream)
+            header = reader.fieldnames or []
+            missing = [c for c in columns if c not in header]
+            if missing:
+                raise FormatError(str(path), f'missing column(s) {", ".join(missing)}', line=1)
+            return list(reader)
+    except OSError as exc:
+        raise FormatError(str(path), f'cannot read ({exc.strerror})') from None
+
+
+def _summary_from_mapping(get: Any, path: Path, line: int) -> SummaryEntry:
+    try:
+        return SummaryEntry(
+            scenario=str(get('scenario')),
+            fov_deg=float(get('fov_deg')),
+            trigger_ttc_s=float(get('trigger_ttc_s')),
+            reaction_s=float(get('reaction_s')),
+            n_cases=int(float(get('n_cases'))),
+            avoided_rate=float(get('avoided_rate')),
+            mitigated_rate=float(get('mitigated_rate')),
+            no_effect_rate=float(get('no_effect_rate')),
+            mean_speed_reduction_mps=_as_opt_float(get('mean_speed_reduction_mps')),
+        )
+    except (TypeError, ValueError) as exc:
+        raise FormatError(str(path), f'bad value ({exc})', line=line) from None
+
+
+def _as_opt_float(value: Any) -> float | None:
+    if value is None:
+        return None
+    if isinstance(value, str):
+        return _opt_float(value)
+    number = float(value)
+    return None if math.isnan(number) else number
+
+
+def _outcome_from_mapping(get: Any, path: Path, line: int) -> OutcomeEntry:
+    try:
+        return OutcomeEntry(
+            case_id=str(get('case_id')),
+            scenario=str(get('scenario')),
+            weight=float(get('weight')),
+            fov_deg=float(get('fov_deg')),
+            trigger_ttc_s=float(get('trigger_ttc_s')),
+            reaction_s=float(get('reaction_s')),
+            outcome=str(get('outcome')),
+            reason=str(get('reason') or ''),
+            warning_time_s=_as_opt_float(get('warning_time_s')),
+            brake_time_s=_as_opt_float(get('brake_time_s')),
+            original_impact_speed_mps=float(get('original_impact_speed_mps')),
+            impact_speed_mps=float(get('impact_speed_mps')),
+            speed_reduction_mps=float(get('speed_reduction_mps')),
+        )
+    except (TypeError, ValueError) as exc:
+        raise FormatError(str(path), f'bad value ({exc})', line=line) from None
+
+
+def _core_results() -> Any | None:
+    try:
+        from fcw_ros.core import results  # noqa: PLC0415 (optional, written by another module)
+    except ImportError:
+        return None
+    if not hasattr(results, 'read_summary_csv') or not hasattr(results, 'read_outcomes_csv'):
+        return None
+    return results
+
+
+def read_summary(path: Path) -> list[SummaryEntry]:
+    """Read summary.csv (SPEC.md section 8) into :class:`SummaryEntry` rows.
+
+    :param path: the summary.csv file
+    :raises FormatError: when the file is missing a column or holds a bad value
+    """
+    path = Path(path)
+    results = _core_results()
+    if results is not None:
+        rows = results.read_summary_csv(path)
+        return [_summary_from_mapping(lambda k, r=r: getattr(r, k), path, i + 2)
+                for i, r in enumerate(rows)]
+    return [_summary_from_mapping(row.get, path, i + 2)
+            for i, row in enumerate(_read_rows(path, SUMMARY_COLUMNS))]
+
+
+def read_outcomes(path: Path) -> list[OutcomeEntry]:
+    """Read outcomes.csv (SPEC.md section 8) into :class:`OutcomeEntry` rows.
+
+    :param path: the outcomes.csv file
+    :raises FormatError: when the file is missing a column or holds a bad value
+    """
+    path = Path(path)
+    results = _core_results()
+    if results is not None:
+        rows = results.read_outcomes_csv(path)
+        return [_outcome_from_mapping(lambda k, r=r: getattr(r, k), path, i + 2)
+                for i, r in enumerate(rows)]
+    return [_outcome_from_mapping(row.get, path, i + 2)
+            for i, row in enumerate(_read_rows(path, OUTCOME_COLUMNS))]
+
+
+# ---------------------------------------------------------------------------------------------
+# The summary as a lookup table.
+# ---------------------------------------------------------------------------------------------
+def _group_rank(group: str) -> tuple[int, str]:
+    return (GROUP_ORDER.index(group), group) if group in GROUP_ORDER else (len(GROUP_ORDER),
+                                                                             group)
+
+
+class SummaryTable:
+    """summary.csv indexed by group and parameter combination."""
+
+    def __init__(self, entries: Iterable[SummaryEntry]):
+        self.entries: list[SummaryEntry] = list(entries)
+        self._index: dict[tuple[str, tuple[float, float, float]], SummaryEntry] = {}
+        for entry in self.entries:
+            self._index[(entry.scenario, combo_key(entry.combination))] = entry
+        self.groups: list[str] = sorted({e.scenario for e in self.entries}, key=_group_rank)
+        self.fovs: list[float] = sorted({e.fov_deg for e in self.entries})
+        self.triggers: list[float] = sorted({e.trigger_ttc_s for e in self.entries})
+        self.reactions: list[float] = sorted({e.reaction_s for e in self.entries})
+
+    @property
+    def scenarios(self) -> list[str]:
+        """The scenario groups (every group but ALL)."""
+        return [g for g in self.groups if g != 'ALL']
+
+    def get(self, group: str, combination: Sequence[float]) -> SummaryEntry | None:
+        """The row of ``group`` at ``combination`` (FOV, trigger, reaction), or None."""
+        return self._index.get((group, combo_key(combination)))
+
+    def of_group(self, group: str) -> list[SummaryEntry]:
+        """Every row of ``group``, in grid order (FOV, then trigger, then reaction)."""
+        rows = [e for e in self.entries if e.scenario == group]
+        return sorted(rows, key=lambda e: e.combination)
+
+    def n_cases(self, group: str) -> int:
+        rows = self.of_group(group)
+        return max((r.n_cases for r in rows), default=0)
+
+    def best(self, group: str) -> SummaryEntry | None:
+        """The combination with the highest avoided + mitigated rate (the paper's Table 1
+        criterion); ties go to the higher avoidance rate, then to the first in grid order."""
+        rows = self.of_group(group)
+        if not rows:
+            return None
+        return max(rows, key=lambda e: (round(e.affected_rate, 12), round(e.avoided_rate, 12),
+                                        tuple(-v for v in e.combination)))
+
+    def rate_range(self, group: str, name: str) -> tuple[float, float] | None:
+        """(min, max) over the grid of the rate column ``name`` for ``group``."""
+        values = [getattr(e, name) for e in self.of_group(group)]
+        if not values:
+            return None
+        return min(values), max(values)
+
+
+# ---------------------------------------------------------------------------------------------
+# Cross-check of summary.csv against outcomes.csv.
+# ---------------------------------------------------------------------------------------------
+@dataclass
+class CheckResult:
+    """Whether summary.csv agrees with the rates recomputed from outcomes.csv."""
+
+    n_compared: int = 0
+    mismatches: list[str] = field(default_factory=list)
+
+    @property
+    def ok(self) -> bool:
+        return self.n_compared > 0 and not self.mismatches
+
+
+def recompute_rates(outcomes: Iterable[OutcomeEntry]
+                    ) -> dict[tuple[str, tuple[float, float, float]], dict[str, float]]:
+    """Weighted avoided / mitigated / no-effect rates per (group, combination) (SPEC.md 6)."""
+    sums: dict[tuple[str, tuple[float, float, float]], dict[str, float]] = {}
+    for row in outcomes:
+        for group in ('ALL', row.scenario):
+            key = (group, combo_key(row.combination))
+            acc = sums.setdefault(key, {'total': 0.0, 'avoided': 0.0, 'mitigated': 0.0,
+                                        'no_effect': 0.0})
+            acc['total'] += row.weight
+            if row.outcome in acc:
+                acc[row.outcome] += row.weight
+    rates = {}
+    for key, acc in sums.items():
+        total = acc['total']
+        rates[key] = {f'{name}_rate': acc[name] / total if total > 0 else 0.0
+                      for name in ('avoided', 'mitigated', 'no_effect')}
+    return rates
+
+
+def check_summary(table: SummaryTable, outcomes: Sequence[OutcomeEntry], *,
+                  tolerance: float = 1e-9) -> CheckResult:
+    """Compare every rate of summary.csv with the rate recomputed from outcomes.csv."""
+    result = CheckResult()
+    recomputed = recompute_rates(outcomes)
+    for entry in table.entries:
+        key = (entry.scenario, combo_key(entry.combination))
+        if key not in recomputed:
+            result.mismatches.append(f'{entry.scenario} {entry.combination}: not in outcomes.csv')
+            continue
+        for name, value in recomputed[key].items():
+            result.n_compared += 1
+            if abs(getattr(entry, name) - value) > tolerance:
+                result.mismatches.append(
+                    f'{entry.scenario} {entry.combination}: {name} {getattr(entry, name)!r} in '
+                    f'summary.csv, {value!r} from outcomes.csv')
+    return result
+
+
+# ---------------------------------------------------------------------------------------------
+# run.json: what the sweep says about the run.
+# ---------------------------------------------------------------------------------------------
+@dataclass(frozen=True)
+class RunInfo:
+    """The keys of ``run.json`` the report reads (every key optional).
+
+    ``source`` (str): the data source label, e.g. 'synthetic paper-like population';
+    ``synthetic`` (bool): whether the cases are synthetic (if absent: the label contains
+    'synthetic'); ``cases_file`` (str): the case file of the run; ``n_cases`` (int);
+    ``grid`` (object: fovs_deg, triggers_s, reactions_s, range_m, decel_mps2, visibility,
+    mount_x, mount_y); ``versions`` (object: name -> version); ``created`` (str, ISO 8601);
+    ``command`` (str): the command line of the sweep.
+    """
+
+    source: str | None = None
+    synthetic: bool | None = None
+    cases_file: str | None = None
+    n_cases: int | None = None
+    grid: Mapping[str, Any] = field(default_factory=dict)
+    versions: Mapping[str, Any] = field(default_factory=dict)
+    created: str | None = None
+    command: str | None = None
+
+    @property
+    def is_synthetic(self) -> bool:
+        if self.synthetic is not None:
+            return self.synthetic
+        return 'synthetic' in (self.source or '').lower()
+
+
+def read_run_info(path: Path) -> RunInfo:
+    """Read ``run.json``; a missing file gives an empty :class:`RunInfo`.
+
+    :raises FormatError: when the file exists but is not a JSON object of the documented keys
+    """
+    path = Path(path)
+    if not path.exists():
+        return RunInfo()
+    try:
+        raw = json.loads(path.read_text(encoding='utf-8'))
+    except (OSError, ValueError) as exc:
+        raise FormatError(str(path), f'not readable JSON ({exc})') from None
+    if not isinstance(raw, Mapping):
+        raise FormatError(str(path), 'expected a JSON object')
+
+    def typed(name: str, kind: type | tuple[type, ...]) -> Any:
+        value = raw.get(name)
+        if value is not None and not isinstance(value, kind):
+            raise FormatError(str(path), f'expected {kind}', field=name)
+        return value
+
+    n_cases = typed('n_cases', int)
+    return RunInfo(
+        source=typed('source', str),
+        synthetic=typed('synthetic', bool),
+        cases_file=typed('cases_file', str),
+        n_cases=n_cases,
+        grid=typed('grid', Mapping) or {},
+        versions=typed('versions', Mapping) or {},
+        created=typed('created', str),
+        command=typed('command', str),
+    )
+
+
+def scenario_mix(outcomes: Iterable[OutcomeEntry]) -> dict[str, tuple[int, float]]:
+    """Number of cases and weighted share (0 to 1) of each scenario, from outcomes.csv."""
+    weights: dict[str, float] = {}
+    scenario_of: dict[str, tuple[str, float]] = {}
+    for row in outcomes:
+        scenario_of.setdefault(row.case_id, (row.scenario, row.weight))
+    counts: dict[str, int] = {}
+    for scenario, weight in scenario_of.values():
+        counts[scenario] = counts.get(scenario, 0) + 1
+        weights[scenario] = weights.get(scenario, 0.0) + weight
+    total = sum(weights.values())
+    order = sorted(counts, key=_group_rank)
+    return {s: (counts[s], weights[s] / total if total > 0 else 0.0) for s in order}
