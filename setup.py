@@ -1,0 +1,42 @@
+# Copyright 2026 The fcw_ros Authors
+# SPDX-License-Identifier: Apache-2.0
+from glob import glob
+
+from setuptools import find_packages, setup
+
+package_name = 'fcw_ros'
+
+setup(
+    name=package_name,
+    version='0.1.0',
+    packages=find_packages(exclude=['test', 'test.*', 'bench', 'bench.*']),
+    package_data={package_name: ['py.typed']},
+    data_files=[
+        ('share/ament_index/resource_index/packages', ['resource/' + package_name]),
+        ('share/' + package_name, ['package.xml']),
+        ('share/' + package_name + '/config', glob('config/*.yaml')),
+        ('share/' + package_name + '/bags', glob('bags/*.mcap') + glob('bags/*.jsonl')),
+        ('share/' + package_name + '/msg', glob('msg_defs/msg/*.msg')),
+    ],
+    install_requires=['setuptools'],
+    zip_safe=True,
+    maintainer='fcw_ros maintainers',
+    maintainer_email='maintainers@fcw-ros.invalid',
+    description='Forward Collision Warning effectiveness on car-to-cyclist crashes, in ROS 2.',
+    license='Apache-2.0',
+    classifiers=['License :: OSI Approved :: Apache Software License'],
+    tests_require=['pytest'],
+    entry_points={
+        'console_scripts': [
+            'sweep = fcw_ros.sweep:main',
+            'case_player = fcw_ros.nodes.case_player:main',
+            'sensor = fcw_ros.nodes.sensor:main',
+            'fcw = fcw_ros.nodes.fcw:main',
+            'driver_model = fcw_ros.nodes.driver_model:main',
+            'evaluator = fcw_ros.nodes.evaluator:main',
+            'generate = fcw_ros.data.generate:main',
+            'report = fcw_ros.report.report:main',
+            'render = fcw_ros.report.render:main',
+        ],
+    },
+)

@@ -1,0 +1,45 @@
+# Copyright 2026 The fcw_ros Authors
+# SPDX-License-Identifier: Apache-2.0
+"""Session-wide test set-up: DDS isolation.
+
+Each pytest session takes a ROS domain id of its own (held by a file lock for the
+session's lifetime, so two sessions on one machine never share one) and limits
+discovery to this host, before anything imports rclpy. Subprocesses started by the
+tests inherit both variables.
+"""
+
+from __future__ import annotations
+
+import fcntl
+import os
+from pathlib import Path
+import tempfile
+from typing import IO
+
+_DOMAIN_LOCK: IO[str] | None = None
+_DOMAIN_RANGE = range(40, 101)
+
+
+def _claim_domain_id() -> int:
+    global _DOMAIN_LOCK
+    lock_dir = Path(tempfile.gettempdir()) / 'fcw_ros_test_domains'
+    lock_dir.mkdir(exist_ok=True)
+    start = os.getpid() % len(_DOMAIN_RANGE)
+    for offset in range(len(_DOMAIN_RANGE)):
+        domain = _DOMAIN_RANGE[(start + offset) % len(_DOMAIN_RANGE)]
+        handle = open(lock_dir / f'{domain}.lock', 'w')  # noqa: SIM115 (held for the session)
+        try:
+            fcntl.flock(handle, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except OSError:
+            handle.close()
+            continue
+        _DOMAIN_LOCK = handle
+        return domain
+    raise RuntimeError('no free ROS_DOMAIN_ID in 40..100 for this test session')
+
+
+if 'FCW_ROS_TEST_DOMAIN_ID' not in os.environ:
+    os.environ['FCW_ROS_TEST_DOMAIN_ID'] = str(_claim_domain_id())
+os.environ['ROS_DOMAIN_ID'] = os.environ['FCW_ROS_TEST_DOMAIN_ID']
+os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
+os.environ.setdefault('MPLBACKEND', 'Agg')
