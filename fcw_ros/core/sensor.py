@@ -1,0 +1,221 @@
+# Copyright 2026 The fcw_ros Authors
+# SPDX-License-Identifier: Apache-2.0
+"""The sensor of SPEC.md section 2: range, field of view and line of sight over a case.
+
+The geometry that does not depend on the FOV (sensor and target positions, bearing,
+range and the line of sight past the occluders) is computed once per case;
+:func:`detect_many` then only compares the bearing with each FOV.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+import math
+import weakref
+
+import numpy as np
+from numpy.typing import NDArray
+import shapely
+
+from fcw_ros.core.case import Case
+from fcw_ros.core.geometry import box_corners, prepared_polygons, segments_blocked, wrap_angle
+from fcw_ros.core.params import (
+    DEFAULT_RANGE_M,
+    SensorParams,
+    check_sensor,
+    check_fov,
+)
+
+__all__ = ['Detections', 'SightLines', 'detect', 'detect_many', 'detected_in_window',
+           'detections_at', 'sight_lines', 'sensor_position']
+
+BoolArray = NDArray[np.bool_]
+FloatArray = NDArray[np.float64]
+
+_POLYGONS: weakref.WeakKeyDictionary[Case, list[tuple[shapely.Polygon, FloatArray]]] = (
+    weakref.WeakKeyDictionary())
+
+
+@dataclass(frozen=True, eq=False)
+class Detections:
+    """Detection series of one case at one FOV; boolean arrays over ``case.t``.
+
+    With ``visibility='any_point'`` the centre and the four box corners are tested:
+    ``in_range`` and ``in_fov`` are true if any point satisfies them, ``occluded`` if
+    every point is hidden, and ``detected`` if one point is at once in range, in the
+    cone and visible (so ``detected`` can be false while the other three look fine).
+
+    :param fov_deg: the FOV half-angle (deg)
+    :param in_range: target within ``range_m`` of the sensor
+    :param in_fov: absolute bearing of the target <= FOV
+    :param occluded: the segment sensor-target meets an occluder
+    :param detected: in range, in the cone and not occluded
+    """
+
+    fov_deg: float
+    in_range: BoolArray
+    in_fov: BoolArray
+    occluded: BoolArray
+    detected: BoolArray
+
+
+@dataclass(frozen=True, eq=False)
+class SightLines:
+    """The FOV-independent part of the sensor model, shape (n_samples, n_points).
+
+    :param bearing: angle of each target point relative to the car yaw, in (-pi, pi]
+    :param in_range: target point within range
+    :param occluded: segment sensor-point meets an occluder
+    """
+
+    bearing: FloatArray
+    in_range: BoolArray
+    occluded: BoolArray
+
+
+def sensor_position(case: Case, mount_x: float = 0.0,
+                    mount_y: float = 0.0) -> tuple[FloatArray, FloatArray]:
+    """World position of the sensor at every sample: car centre plus the rotated mount.
+
+    :param case: the case
+    :param mount_x: forward offset (m)
+    :param mount_y: left offset (m)
+    """
+    car = case.car.track
+    return _mounted(car.x, car.y, car.yaw, mount_x, mount_y)
+
+
+def _mounted(x: FloatArray, y: FloatArray, yaw: FloatArray, mount_x: float,
+             mount_y: float) -> tuple[FloatArray, FloatArray]:
+    if mount_x == 0.0 and mount_y == 0.0:
+        return x, y
+    cos, sin = np.cos(yaw), np.sin(yaw)
+    return x + mount_x * cos - mount_y * sin, y + mount_x * sin + mount_y * cos
+
+
+def _polygons(case: Case) -> list[tuple[shapely.Polygon, FloatArray]]:
+    polys = _POLYGONS.get(case)
+    if polys is None:
+        polys = prepared_polygons([occ.polygon for occ in case.occluders])
+        _POLYGONS[case] = polys
+    return polys
+
+
+def sight_lines(case: Case, *, range_m: float = DEFAULT_RANGE_M, mount_x: float = 0.0,
+                mount_y: float = 0.0, visibility: str = 'centre',
+                samples: NDArray[np.intp] | None = None) -> SightLines:
+    """Bearing, range and occlusion of the target point(s) at every sample of ``case``.
+
+    Every value depends on its own sample only, so computing a subset (``samples``)
+    gives bit for bit the same values as computing all of them.
+
+    :param case: the case
+    :param range_m: sensor range (m)
+    :param mount_x: sensor forward offset from the car centre (m)
+    :param mount_y: sensor left offset from the car centre (m)
+    :param visibility: ``'centre'`` (one point) or ``'any_point'`` (centre and corners)
+    :param samples: indices of the samples to compute (default: all)
+    :raises ParameterError: on a bad sensor parameter
+    """
+    check_sensor(range_m, mount_x, mount_y, visibility)
+    car = case.car.track
+    cyc = case.cyclist.track
+    if samples is None:
+        car_x, car_y, car_yaw = car.x, car.y, car.yaw
+        cyc_x, cyc_y, cyc_yaw = cyc.x, cyc.y, cyc.yaw
+    else:
+        car_x, car_y, car_yaw = car.x[samples], car.y[samples], car.yaw[samples]
+        cyc_x, cyc_y, cyc_yaw = cyc.x[samples], cyc.y[samples], cyc.yaw[samples]
+    sx, sy = _mounted(car_x, car_y, car_yaw, mount_x, mount_y)
+    if visibility == 'centre':
+        px, py = cyc_x[:, None], cyc_y[:, None]
+    else:
+        corners = box_corners(cyc_x, cyc_y, cyc_yaw, case.cyclist.length, case.cyclist.width)
+        px = np.concatenate((cyc_x[:, None], corners[:, :, 0]), axis=1)
+        py = np.concatenate((cyc_y[:, None], corners[:, :, 1]), axis=1)
+    dx = px - sx[:, None]
+    dy = py - sy[:, None]
+    bearing = wrap_angle(np.arctan2(dy, dx) - car_yaw[:, None])
+    in_range = dx * dx + dy * dy <= range_m * range_m
+    shape = px.shape
+    occluded = segments_blocked(np.broadcast_to(sx[:, None], shape).ravel(),
+                                np.broadcast_to(sy[:, None], shape).ravel(),
+                                px.ravel(), py.ravel(), _polygons(case)).reshape(shape)
+    return SightLines(bearing, in_range, occluded)
+
+
+def detections_at(lines: SightLines, fov_deg: float) -> Detections:
+    """The detection series of :func:`sight_lines` at one FOV half-angle.
+
+    :param lines: output of :func:`sight_lines`
+    :param fov_deg: FOV half-angle (deg)
+    """
+    fov = check_fov(fov_deg)
+    in_fov = np.abs(lines.bearing) <= math.radians(fov)
+    detected = (lines.in_range & in_fov & ~lines.occluded).any(axis=1)
+    return Detections(fov, lines.in_range.any(axis=1), in_fov.any(axis=1),
+                      lines.occluded.all(axis=1), detected)
+
+
+def detect_many(case: Case, fovs_deg: Sequence[float], *, range_m: float = DEFAULT_RANGE_M,
+                mount_x: float = 0.0, mount_y: float = 0.0,
+                visibility: str = 'centre') -> list[Detections]:
+    """Detection series at several FOVs, the line of sight computed once.
+
+    :param case: the case
+    :param fovs_deg: FOV half-angles (deg)
+    :param range_m: sensor range (m)
+    :param mount_x: sensor forward offset from the car centre (m)
+    :param mount_y: sensor left offset from the car centre (m)
+    :param visibility: ``'centre'`` or ``'any_point'``
+    :raises ParameterError: on a bad parameter
+    """
+    for fov in fovs_deg:
+        check_fov(fov)
+    lines = sight_lines(case, range_m=range_m, mount_x=mount_x, mount_y=mount_y,
+                        visibility=visibility)
+    return [detections_at(lines, fov) for fov in fovs_deg]
+
+
+def detected_in_window(case: Case, fovs_deg: Sequence[float], window: BoolArray, *,
+                       range_m: float = DEFAULT_RANGE_M, mount_x: float = 0.0,
+                       mount_y: float = 0.0, visibility: str = 'centre') -> list[BoolArray]:
+    """The ``detected`` series at several FOVs, computed only where ``window`` is true.
+
+    Inside the window the flags equal those of :func:`detect_many` bit for bit; outside
+    they are False. :func:`~fcw_ros.core.fcw.warn` looks only at samples in
+    ``[-T, 0)``, so a window covering that interval for the largest T loses nothing.
+
+    :param case: the case
+    :param fovs_deg: FOV half-angles (deg)
+    :param window: boolean mask over ``case.t`` of the samples to compute
+    :param range_m: sensor range (m)
+    :param mount_x: sensor forward offset from the car centre (m)
+    :param mount_y: sensor left offset from the car centre (m)
+    :param visibility: ``'centre'`` or ``'any_point'``
+    :raises ParameterError: on a bad parameter
+    """
+    for fov in fovs_deg:
+        check_fov(fov)
+    samples = np.flatnonzero(window)
+    lines = sight_lines(case, range_m=range_m, mount_x=mount_x, mount_y=mount_y,
+                        visibility=visibility, samples=samples)
+    out = []
+    for fov in fovs_deg:
+        detected = np.zeros(case.n_samples, dtype=np.bool_)
+        detected[samples] = detections_at(lines, fov).detected
+        out.append(detected)
+    return out
+
+
+def detect(case: Case, sensor: SensorParams) -> Detections:
+    """Detection series of ``case`` for one sensor (SPEC 2).
+
+    :param case: the case
+    :param sensor: the sensor parameters
+    :raises ParameterError: on a bad parameter
+    """
+    sensor.validate()
+    return detect_many(case, [sensor.fov_deg], range_m=sensor.range_m, mount_x=sensor.mount_x,
+                       mount_y=sensor.mount_y, visibility=sensor.visibility)[0]
