@@ -232,7 +232,8 @@ def _on_grid(track: Track, t_grid: FloatArray) -> bool:
 def common_grid(tracks: Sequence[Track]) -> FloatArray:
     """The largest grid ending at 0 covered by every track."""
     start = max(float(tr.t[0]) for tr in tracks)
-    n_before = int(math.floor(-start / DT + 1e-6))
+    # same tolerance as for the end of a track (_TIME_TOL seconds, not steps)
+    n_before = int(math.floor(-start / DT + _TIME_TOL / DT))
     return grid(n_before)
 
 
