@@ -1,0 +1,510 @@
+# Copyright 2026 The fcw_ros Authors
+# SPDX-License-Identifier: Apache-2.0
+"""The result tables of SPEC.md section 8: ``outcomes.csv`` and ``summary.csv``.
+
+Both files are plain CSV (comma, ``\\n`` line ends, a header row with the SPEC column
+names in SPEC order). Floats are written with :func:`repr`, so reading a file back gives
+exactly the numbers that were written; a time that does not exist (no warning, no brake
+onset) and a mean over no mitigated case are empty cells.
+
+:class:`OutcomeWriter` appends rows as they come and flushes after every batch, so a
+sweep stopped by SIGINT keeps every row it has written; ``read_outcomes_csv(...,
+allow_truncated=True)`` then drops a last row cut in the middle, for ``--resume``.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Iterable, Sequence
+import csv
+from dataclasses import dataclass
+import io
+import math
+import os
+from pathlib import Path
+from typing import Any, TextIO
+
+from fcw_ros.core.case import SCENARIO_LABELS
+from fcw_ros.core.errors import CaseError, FormatError
+from fcw_ros.core.evaluate import OUTCOME_COLUMNS, OutcomeRecord
+
+__all__ = [
+    'ALL',
+    'OUTCOMES',
+    'OUTCOME_COLUMNS',
+    'SUMMARY_COLUMNS',
+    'OutcomeWriter',
+    'SummaryRow',
+    'best_combinations',
+    'completed_case_ids',
+    'format_table1',
+    'read_outcomes_csv',
+    'read_summary_csv',
+    'summarize',
+    'write_outcomes_csv',
+    'write_summary_csv',
+]
+
+ALL = 'ALL'
+OUTCOMES = ('avoided', 'mitigated', 'no_effect')
+# OUTCOME_COLUMNS (SPEC 8 order) are the fields of OutcomeRecord, from fcw_ros.core.evaluate.
+SUMMARY_COLUMNS = (
+    'scenario', 'fov_deg', 'trigger_ttc_s', 'reaction_s', 'n_cases', 'avoided_rate',
+    'mitigated_rate', 'no_effect_rate', 'mean_speed_reduction_mps',
+)
+_OUTCOME_FLOATS = ('weight', 'fov_deg', 'trigger_ttc_s', 'reaction_s',
+                   'original_impact_speed_mps', 'impact_speed_mps', 'speed_reduction_mps')
+_OUTCOME_OPTIONAL = ('warning_time_s', 'brake_time_s')
+_SUMMARY_FLOATS = ('fov_deg', 'trigger_ttc_s', 'reaction_s', 'avoided_rate', 'mitigated_rate',
+                   'no_effect_rate')
+_LINE_END = '\n'
+
+Combination = tuple[float, float, float]
+
+
+@dataclass(frozen=True)
+class SummaryRow:
+    """Rates of one group of cases at one parameter combination (one summary.csv row).
+
+    :param scenario: the group: a scenario label, or ``'ALL'`` for every case
+    :param fov_deg: sensor half-angle (deg)
+    :param trigger_ttc_s: FCW trigger TTC (s)
+    :param reaction_s: driver reaction time (s)
+    :param n_cases: number of cases in the group (unweighted count)
+    :param avoided_rate: weighted share of avoided cases, in [0, 1]
+    :param mitigated_rate: weighted share of mitigated cases, in [0, 1]
+    :param no_effect_rate: weighted share of cases without effect, in [0, 1]
+    :param mean_speed_reduction_mps: weighted mean speed reduction over the mitigated
+        cases (m/s), None when no case is mitigated
+    """
+
+    scenario: str
+    fov_deg: float
+    trigger_ttc_s: float
+    reaction_s: float
+    n_cases: int
+    avoided_rate: float
+    mitigated_rate: float
+    no_effect_rate: float
+    mean_speed_reduction_mps: float | None
+
+    @property
+    def combination(self) -> Combination:
+        """``(fov_deg, trigger_ttc_s, reaction_s)``."""
+        return (self.fov_deg, self.trigger_ttc_s, self.reaction_s)
+
+
+# --------------------------------------------------------------------------- cells
+
+def _float_cell(value: float | None) -> str:
+    return '' if value is None else repr(float(value))
+
+
+def _outcome_cells(record: OutcomeRecord) -> list[str]:
+    cells = []
+    for column in OUTCOME_COLUMNS:
+        value = getattr(record, column)
+        if column in _OUTCOME_FLOATS or column in _OUTCOME_OPTIONAL:
+            cells.append(_float_cell(value))
+        else:
+            cells.append('' if value is None else str(value))
+    return cells
+
+
+def _summary_cells(row: SummaryRow) -> list[str]:
+    return [
+        row.scenario,
+        _float_cell(row.fov_deg),
+        _float_cell(row.trigger_ttc_s),
+        _float_cell(row.reaction_s),
+        str(int(row.n_cases)),
+        _float_cell(row.avoided_rate),
+        _float_cell(row.mitigated_rate),
+        _float_cell(row.no_effect_rate),
+        _float_cell(row.mean_speed_reduction_mps),
+    ]
+
+
+def _parse_float(path: str, line: int, name: str, text: str, *, optional: bool = False
+                 ) -> float | None:
+    if text == '':
+        if optional:
+            return None
+        raise FormatError(path, 'empty cell', line=line, field=name)
+    try:
+        value = float(text)
+    except ValueError:
+        raise FormatError(path, f'not a number: {text!r}', line=line, field=name) from None
+    if math.isnan(value):
+        raise FormatError(path, 'NaN', line=line, field=name)
+    return value
+
+
+def _writer(handle: TextIO) -> Any:
+    return csv.writer(handle, lineterminator=_LINE_END)
+
+
+# --------------------------------------------------------------------------- reading
+
+def _read_rows(path: str | os.PathLike[str], columns: Sequence[str], *,
+               allow_truncated: bool) -> list[tuple[int, list[str]]]:
+    name = os.fspath(path)
+    try:
+        with open(name, newline='', encoding='utf-8') as handle:
+            text = handle.read()
+    except FileNotFoundError:
+        raise FormatError(name, 'no such file') from None
+    except (OSError, UnicodeDecodeError) as exc:
+        raise FormatError(name, f'cannot read ({exc})') from None
+    if allow_truncated and not text.endswith(_LINE_END):
+        # The last line was cut while being written: it is not a row.
+        cut = text.rfind(_LINE_END)
+        text = text[:cut + 1] if cut >= 0 else ''
+        if not text:
+            return []
+    if not text:
+        raise FormatError(name, 'empty file: no header')
+    rows = list(csv.reader(io.StringIO(text, newline='')))
+    header = rows[0] if rows else []
+    if tuple(header) != tuple(columns):
+        raise FormatError(name, f'header {header!r} is not {list(columns)!r}', line=1)
+    out = []
+    for index, row in enumerate(rows[1:], start=2):
+        if not row:
+            continue
+        if len(row) != len(columns):
+            raise FormatError(name, f'{len(row)} cells, expected {len(columns)}', line=index)
+        out.append((index, row))
+    return out
+
+
+def _outcome_from_cells(path: str, line: int, row: list[str]) -> OutcomeRecord:
+    cells = dict(zip(OUTCOME_COLUMNS, row))
+    values: dict[str, Any] = {}
+    for column in OUTCOME_COLUMNS:
+        text = cells[column]
+        if column in _OUTCOME_FLOATS:
+            values[column] = _parse_float(path, line, column, text)
+        elif column in _OUTCOME_OPTIONAL:
+            values[column] = _parse_float(path, line, column, text, optional=True)
+        else:
+            values[column] = text
+    if values['outcome'] not in OUTCOMES:
+        raise FormatError(path, f'unknown outcome {values["outcome"]!r} (expected one of '
+                          f'{OUTCOMES})', line=line, field='outcome')
+    if not values['case_id']:
+        raise FormatError(path, 'empty case id', line=line, field='case_id')
+    return OutcomeRecord(**values)
+
+
+def read_outcomes_csv(path: str | os.PathLike[str], *, allow_truncated: bool = False
+                      ) -> list[OutcomeRecord]:
+    """Read an ``outcomes.csv`` written by :func:`write_outcomes_csv` or :class:`OutcomeWriter`.
+
+    :param path: the file
+    :param allow_truncated: drop a last line that has no line end (a row cut while being
+        written, e.g. by SIGINT), and accept an empty file; for resuming a sweep
+    :returns: the records in file order, floats exactly as written, None for empty times
+    :raises FormatError: wrong header, wrong number of cells, a bad number (line and field)
+    """
+    name = os.fspath(path)
+    return [_outcome_from_cells(name, line, row)
+            for line, row in _read_rows(name, OUTCOME_COLUMNS, allow_truncated=allow_truncated)]
+
+
+def read_summary_csv(path: str | os.PathLike[str]) -> list[SummaryRow]:
+    """Read a ``summary.csv`` written by :func:`write_summary_csv`.
+
+    :param path: the file
+    :raises FormatError: wrong header, wrong number of cells, a bad number (line and field)
+    """
+    name = os.fspath(path)
+    out = []
+    for line, row in _read_rows(name, SUMMARY_COLUMNS, allow_truncated=False):
+        cells = dict(zip(SUMMARY_COLUMNS, row))
+        floats = {c: _parse_float(name, line, c, cells[c]) for c in _SUMMARY_FLOATS}
+        try:
+            n_cases = int(cells['n_cases'])
+        except ValueError:
+            raise FormatError(name, f'not an integer: {cells["n_cases"]!r}', line=line,
+                              field='n_cases') from None
+        mean = _parse_float(name, line, 'mean_speed_reduction_mps',
+                            cells['mean_speed_reduction_mps'], optional=True)
+        out.append(SummaryRow(scenario=cells['scenario'], n_cases=n_cases,
+                              mean_speed_reduction_mps=mean, **floats))  # type: ignore[arg-type]
+    return out
+
+
+# --------------------------------------------------------------------------- writing
+
+class OutcomeWriter:
+    """Write ``outcomes.csv`` incrementally: open once, write rows as they come.
+
+    Every :meth:`write` call ends with a flush, so rows already written survive an
+    interrupted run. With ``append=True`` an existing file is continued: its header is
+    checked and a last row cut in the middle is removed before new rows are added.
+
+    Use as a context manager::
+
+        with OutcomeWriter(out / 'outcomes.csv') as writer:
+            for case in cases:
+                writer.write(evaluate_case(case, grid))
+
+    :param path: the file
+    :param append: continue an existing file instead of replacing it
+    """
+
+    def __init__(self, path: str | os.PathLike[str], *, append: bool = False):
+        self.path = Path(path)
+        self.rows_written = 0
+        self.path.parent.mkdir(parents=True, exist_ok=True)
+        need_header = True
+        if append and self.path.exists() and self.path.stat().st_size > 0:
+            self._drop_partial_line()
+            need_header = self.path.stat().st_size == 0
+        self._handle: TextIO | None = open(self.path, 'a' if append else 'w', newline='',
+                                           encoding='utf-8')
+        self._csv = _writer(self._handle)
+        if need_header:
+            self._csv.writerow(OUTCOME_COLUMNS)
+            self._handle.flush()
+
+    def _drop_partial_line(self) -> None:
+        with open(self.path, 'rb+') as handle:
+            data = handle.read()
+            cut = data.rfind(_LINE_END.encode())
+            keep = cut + 1 if cut >= 0 else 0
+            header = data[:data.find(_LINE_END.encode())] if cut >= 0 else b''
+            if keep and header.decode('utf-8', 'replace') != ','.join(OUTCOME_COLUMNS):
+                raise FormatError(str(self.path), 'cannot append: the header is not that of '
+                                  'outcomes.csv', line=1)
+            if keep != len(data):
+                handle.truncate(keep)
+
+    def write(self, records: Iterable[OutcomeRecord]) -> int:
+        """Write records and flush.
+
+        :param records: rows to add, in order
+        :returns: the number of rows written by this call
+        """
+        if self._handle is None:
+            raise ValueError(f'{self.path}: writer is closed')
+        count = 0
+        for record in records:
+            self._csv.writerow(_outcome_cells(record))
+            count += 1
+        self._handle.flush()
+        self.rows_written += count
+        return count
+
+    def close(self) -> None:
+        """Flush and close the file (idempotent)."""
+        if self._handle is not None:
+            self._handle.close()
+            self._handle = None
+
+    def __enter__(self) -> OutcomeWriter:
+        return self
+
+    def __exit__(self, *exc_info: object) -> None:
+        self.close()
+
+
+def write_outcomes_csv(path: str | os.PathLike[str], records: Iterable[OutcomeRecord]) -> int:
+    """Write a whole ``outcomes.csv`` (SPEC 8 columns, in SPEC order).
+
+    :param path: the file (replaced)
+    :param records: one per case and combination
+    :returns: the number of rows
+    """
+    with OutcomeWriter(path) as writer:
+        return writer.write(records)
+
+
+def write_summary_csv(path: str | os.PathLike[str], rows: Iterable[SummaryRow]) -> int:
+    """Write ``summary.csv`` (SPEC 8 columns, in SPEC order).
+
+    :param path: the file (replaced)
+    :param rows: e.g. the result of :func:`summarize`
+    :returns: the number of rows
+    """
+    target = Path(path)
+    target.parent.mkdir(parents=True, exist_ok=True)
+    count = 0
+    with open(target, 'w', newline='', encoding='utf-8') as handle:
+        writer = _writer(handle)
+        writer.writerow(SUMMARY_COLUMNS)
+        for row in rows:
+            writer.writerow(_summary_cells(row))
+            count += 1
+    return count
+
+
+# --------------------------------------------------------------------------- rates
+
+def _combination(record: OutcomeRecord) -> Combination:
+    return (float(record.fov_deg), float(record.trigger_ttc_s), float(record.reaction_s))
+
+
+def _group_order(scenarios: Iterable[str]) -> list[str]:
+    present = set(scenarios)
+    known = [s for s in SCENARIO_LABELS if s in present]
+    return [ALL, *known, *sorted(present.difference(known, {ALL}))]
+
+
+def summarize(records: Iterable[OutcomeRecord]) -> list[SummaryRow]:
+    """Rates per group and parameter combination (SPEC 6 and 8).
+
+    Groups are ``'ALL'`` (every case) and each scenario present. For each group and
+    combination: ``avoided_rate`` = sum of the weights of avoided cases / sum of the
+    weights of the group, likewise ``mitigated_rate`` and ``no_effect_rate``;
+    ``n_cases`` is the unweighted number of cases; ``mean_speed_reduction_mps`` is the
+    **weighted** mean of ``speed_reduction_mps`` over the mitigated cases only
+    (sum of w * reduction / sum of w), None when no case of the group is mitigated.
+    Sums are exact-rounded (:func:`math.fsum`), so the result does not depend on record order.
+
+    Rows come group by group (``ALL``, then scenarios in the order CN, CF, L, TL, TR,
+    OTHER, UNKNOWN, then any other label sorted), and within a group in the order the
+    combinations first appear in ``records`` (grid order for the output of a sweep).
+
+    :param records: outcome records, at most one per case and combination
+    :raises CaseError: a case appears twice for one combination, or has an unknown outcome
+    """
+    combos: dict[Combination, None] = {}
+    cells: dict[tuple[str, Combination], list[OutcomeRecord]] = {}
+    seen: set[tuple[str, Combination]] = set()
+    scenarios: list[str] = []
+    for record in records:
+        combo = _combination(record)
+        key = (record.case_id, combo)
+        if key in seen:
+            raise CaseError(record.case_id, 'fov_deg/trigger_ttc_s/reaction_s',
+                            f'two outcome records for combination {combo}')
+        seen.add(key)
+        if record.outcome not in OUTCOMES:
+            raise CaseError(record.case_id, 'outcome', f'unknown outcome {record.outcome!r}')
+        combos.setdefault(combo, None)
+        scenarios.append(record.scenario)
+        cells.setdefault((ALL, combo), []).append(record)
+        if record.scenario != ALL:
+            cells.setdefault((record.scenario, combo), []).append(record)
+    rows = []
+    for group in _group_order(scenarios):
+        for combo in combos:
+            members = cells.get((group, combo))
+            if members:
+                rows.append(_rates(group, combo, members))
+    return rows
+
+
+def _rates(group: str, combo: Combination, members: Sequence[OutcomeRecord]) -> SummaryRow:
+    total = math.fsum(float(r.weight) for r in members)
+    by_outcome = {o: math.fsum(float(r.weight) for r in members if r.outcome == o)
+                  for o in OUTCOMES}
+    mitigated = [r for r in members if r.outcome == 'mitigated']
+    mean = None
+    if mitigated:
+        mean = (math.fsum(float(r.weight) * float(r.speed_reduction_mps) for r in mitigated)
+                / by_outcome['mitigated'])
+    return SummaryRow(
+        scenario=group, fov_deg=combo[0], trigger_ttc_s=combo[1], reaction_s=combo[2],
+        n_cases=len(members),
+        avoided_rate=by_outcome['avoided'] / total,
+        mitigated_rate=by_outcome['mitigated'] / total,
+        no_effect_rate=by_outcome['no_effect'] / total,
+        mean_speed_reduction_mps=mean,
+    )
+
+
+def completed_case_ids(records: Iterable[OutcomeRecord], combinations: Iterable[Combination]
+                       ) -> set[str]:
+    """Ids of the cases that have a record for every one of ``combinations`` (for resume).
+
+    :param records: e.g. ``read_outcomes_csv(path, allow_truncated=True)``
+    :param combinations: ``(fov_deg, trigger_ttc_s, reaction_s)`` of the grid
+    """
+    wanted = {tuple(float(v) for v in c) for c in combinations}
+    found: dict[str, set[Combination]] = {}
+    for record in records:
+        combo = _combination(record)
+        if combo in wanted:
+            found.setdefault(record.case_id, set()).add(combo)
+    return {case_id for case_id, combos in found.items() if len(combos) == len(wanted)}
+
+
+# --------------------------------------------------------------------------- tables
+
+def best_combinations(rows: Iterable[SummaryRow]) -> dict[str, SummaryRow]:
+    """The best combination of each group: highest ``avoided_rate``; ties go to the higher
+    ``mitigated_rate``, then to the combination that comes first in ``rows`` (grid order).
+
+    :param rows: summary rows (e.g. from :func:`summarize` or :func:`read_summary_csv`)
+    :returns: group -> its best row, groups in the order they appear
+    """
+    best: dict[str, SummaryRow] = {}
+    for row in rows:
+        current = best.get(row.scenario)
+        if current is None or ((row.avoided_rate, row.mitigated_rate)
+                               > (current.avoided_rate, current.mitigated_rate)):
+            best[row.scenario] = row
+    return best
+
+
+def _pct(rate: float) -> str:
+    return f'{100.0 * rate:.1f}'
+
+
+def _num(value: float) -> str:
+    return f'{value:g}'
+
+
+def _render(header: Sequence[str], body: Sequence[Sequence[str]]) -> list[str]:
+    widths = [max(len(r[i]) for r in [header, *body]) for i in range(len(header))]
+    lines = ['  '.join(c.ljust(w) if i == 0 else c.rjust(w)
+                       for i, (c, w) in enumerate(zip(r, widths))).rstrip()
+             for r in [header, *body]]
+    lines.insert(1, '  '.join('-' * w for w in widths))
+    return lines
+
+
+def format_table1(rows: Sequence[SummaryRow], *, reference_fov_deg: float = 50.0,
+                  reference_reaction_s: float = 0.9,
+                  label: Callable[[str], str] | None = None) -> str:
+    """A plain-text table in the manner of the paper's Table 1.
+
+    Part one: the best combination of each group (:func:`best_combinations`) with its
+    avoided / mitigated / no-effect rates in percent. Part two: at FOV
+    ``reference_fov_deg`` and reaction ``reference_reaction_s``, avoided / mitigated
+    percent per trigger TTC and group (left out if the grid does not hold that pair).
+
+    :param rows: summary rows (e.g. from :func:`summarize`)
+    :param reference_fov_deg: FOV of part two (deg)
+    :param reference_reaction_s: reaction time of part two (s)
+    :param label: optional group -> display name
+    """
+    name = label or (lambda group: group)
+    best = best_combinations(rows)
+    body = [[name(group), _num(r.fov_deg), _num(r.trigger_ttc_s), _num(r.reaction_s),
+             _pct(r.avoided_rate), _pct(r.mitigated_rate), _pct(r.no_effect_rate),
+             str(r.n_cases)] for group, r in best.items()]
+    lines = ['Best combination per group (highest avoided rate; ties: mitigated rate, '
+             'then grid order)', '']
+    lines += _render(['group', 'FOV deg', 'trigger s', 'DR s', 'avoided %', 'mitigated %',
+                      'no effect %', 'cases'], body)
+    ref = [r for r in rows if math.isclose(r.fov_deg, reference_fov_deg, abs_tol=1e-9)
+           and math.isclose(r.reaction_s, reference_reaction_s, abs_tol=1e-9)]
+    if ref:
+        groups = list(best)
+        triggers = list(dict.fromkeys(r.trigger_ttc_s for r in ref))
+        cell = {(r.scenario, r.trigger_ttc_s): r for r in ref}
+        body = []
+        for trigger in triggers:
+            line = [_num(trigger)]
+            for group in groups:
+                r = cell.get((group, trigger))
+                line.append('-' if r is None else
+                            f'{_pct(r.avoided_rate)} / {_pct(r.mitigated_rate)}')
+            body.append(line)
+        lines += ['', f'FOV {_num(reference_fov_deg)} deg, DR {_num(reference_reaction_s)} s: '
+                  'avoided % / mitigated % per trigger', '']
+        lines += _render(['trigger s', *(name(g) for g in groups)], body)
+    return '\n'.join(lines) + '\n'
