@@ -39,19 +39,26 @@ SPEED_WIDTH = 800
 MPS_TO_KMH = 3.6
 
 
-def scatter_size() -> tuple[int, int]:
-    """Pixel size (width, height) of a Figure 5/6 equivalent."""
-    return SCATTER_SIZE
+def _scaled(width: float, height: float, dpi: int) -> tuple[int, int]:
+    """Pixel size at ``dpi`` of a figure laid out as ``width`` x ``height`` px at
+    :data:`~fcw_ros.report.style.REPORT_DPI` (text and lines keep their proportions)."""
+    factor = dpi / style.REPORT_DPI
+    return int(round(width * factor)), int(round(height * factor))
 
 
-def heatmap_size(n_reactions: int) -> tuple[int, int]:
+def scatter_size(dpi: int = style.REPORT_DPI) -> tuple[int, int]:
+    """Pixel size (width, height) of a Figure 5/6 equivalent written at ``dpi``."""
+    return _scaled(*SCATTER_SIZE, dpi)
+
+
+def heatmap_size(n_reactions: int, dpi: int = style.REPORT_DPI) -> tuple[int, int]:
     """Pixel size of an avoidance heatmap figure with one panel per reaction time."""
-    return 150 + HEATMAP_PANEL_WIDTH * max(1, n_reactions), HEATMAP_HEIGHT
+    return _scaled(150 + HEATMAP_PANEL_WIDTH * max(1, n_reactions), HEATMAP_HEIGHT, dpi)
 
 
-def speed_reduction_size(n_groups: int) -> tuple[int, int]:
+def speed_reduction_size(n_groups: int, dpi: int = style.REPORT_DPI) -> tuple[int, int]:
     """Pixel size of the impact-speed reduction figure with ``n_groups`` rows."""
-    return SPEED_WIDTH, 150 + 55 * max(1, n_groups)
+    return _scaled(SPEED_WIDTH, 150 + 55 * max(1, n_groups), dpi)
 
 
 FOOTER_PX = 16
@@ -61,7 +68,7 @@ def _footer(fig: Figure, source: str | None) -> None:
     """Write the data source in a strip at the bottom, kept free by the layout engine."""
     if not source:
         return
-    strip = FOOTER_PX / (fig.get_figheight() * fig.dpi)
+    strip = FOOTER_PX / (fig.get_figheight() * style.REPORT_DPI)
     engine = fig.get_layout_engine()
     if engine is not None:
         engine.set(rect=(0.0, strip, 1.0, 1.0 - strip))
@@ -77,6 +84,14 @@ def _group_title(table: SummaryTable, group: str) -> str:
 
 def scatter_figure(table: SummaryTable, group: str, path: Path, *, dpi: int = style.REPORT_DPI,
                    source: str | None = None, show_paper: bool = True) -> Path:
+    """Write :func:`draw_scatter` to ``path`` (PNG of :func:`scatter_size`)."""
+    with style.style():
+        fig = draw_scatter(table, group, dpi=dpi, source=source, show_paper=show_paper)
+        return style.save_png(fig, path, dpi)
+
+
+def draw_scatter(table: SummaryTable, group: str, *, dpi: int = style.REPORT_DPI,
+                 source: str | None = None, show_paper: bool = True) -> Figure:
     """Mitigation rate against avoidance rate for every combination of one group.
 
     Colour = FOV, marker = trigger TTC, fill shade = reaction time (darker = faster); the
@@ -85,7 +100,6 @@ def scatter_figure(table: SummaryTable, group: str, path: Path, *, dpi: int = st
 
     :param table: the sweep's summary
     :param group: 'ALL' or a scenario code
-    :param path: PNG file to write
     :param dpi: resolution; the pixel size is :func:`scatter_size`
     :param source: data source label written in the figure's footer
     :param show_paper: draw the paper's points
@@ -93,7 +107,7 @@ def scatter_figure(table: SummaryTable, group: str, path: Path, *, dpi: int = st
     rows = table.of_group(group)
     n_reactions = len(table.reactions)
     with style.style():
-        fig = style.new_figure(*SCATTER_SIZE, dpi)
+        fig = style.new_figure(*scatter_size(dpi), dpi)
         ax = fig.add_subplot()
         max_mitigated = 0.0
         for i, fov in enumerate(table.fovs):
@@ -105,11 +119,11 @@ def scatter_figure(table: SummaryTable, group: str, path: Path, *, dpi: int = st
                     continue
                 ax.plot([p[0] for p in pts], [p[1] for p in pts], color=style.fov_colour(i),
                         alpha=0.35, linewidth=1.0, zorder=2)
-                for x, y, k in pts:
-                    max_mitigated = max(max_mitigated, y)
-                    ax.scatter([x], [y], s=70, marker=style.trigger_marker(j),
-                               facecolor=style.point_fill(i, k, n_reactions),
-                               edgecolor=style.fov_colour(i), linewidth=1.3, zorder=3)
+                max_mitigated = max([max_mitigated] + [p[1] for p in pts])
+                ax.scatter([p[0] for p in pts], [p[1] for p in pts], s=70,
+                           marker=style.trigger_marker(j),
+                           facecolor=[style.point_fill(i, p[2], n_reactions) for p in pts],
+                           edgecolor=style.fov_colour(i), linewidth=1.3, zorder=3)
         paper_points: list[tuple[float, float, str]] = []
         if show_paper:
             if group == 'ALL':
@@ -147,8 +161,7 @@ def scatter_figure(table: SummaryTable, group: str, path: Path, *, dpi: int = st
                      f'{_group_title(table, group)}')
         _scatter_legends(fig, ax, table, with_paper=bool(paper_points))
         _footer(fig, source)
-        out = style.save_png(fig, path, dpi)
-    return out
+    return fig
 
 
 def _combo_text(combo: Sequence[float]) -> str:
@@ -181,15 +194,25 @@ def _scatter_legends(fig: Figure, ax: Axes, table: SummaryTable, *, with_paper: 
 
 def heatmap_figure(table: SummaryTable, group: str, path: Path, *,
                    dpi: int = style.REPORT_DPI, source: str | None = None) -> Path:
+    """Write :func:`draw_heatmap` to ``path`` (PNG of :func:`heatmap_size`)."""
+    with style.style():
+        fig = draw_heatmap(table, group, dpi=dpi, source=source)
+        return style.save_png(fig, path, dpi)
+
+
+def draw_heatmap(table: SummaryTable, group: str, *, dpi: int = style.REPORT_DPI,
+                 source: str | None = None) -> Figure:
     """Avoidance rate over FOV x trigger TTC, one panel per reaction time, fixed 0-100 %.
+
+    Rows are FOVs (lowest at the bottom), columns triggers; cell ``(r, c)`` of panel ``k`` is
+    centred at data coordinates ``(c, r)`` of ``fig.axes[k]``.
 
     :param table: the sweep's summary
     :param group: 'ALL' or a scenario code
-    :param path: PNG file to write; the pixel size is :func:`heatmap_size`
     """
     n_panels = max(1, len(table.reactions))
     with style.style():
-        fig = style.new_figure(*heatmap_size(n_panels), dpi)
+        fig = style.new_figure(*heatmap_size(n_panels, dpi), dpi)
         axes = fig.subplots(1, n_panels, squeeze=False, sharey=True)[0]
         image = None
         for k, reaction in enumerate(table.reactions):
@@ -217,8 +240,7 @@ def heatmap_figure(table: SummaryTable, group: str, path: Path, *,
             bar.set_label('avoidance rate (%)')
         fig.suptitle(f'Avoidance rate: {_group_title(table, group)}')
         _footer(fig, source)
-        out = style.save_png(fig, path, dpi)
-    return out
+    return fig
 
 
 def heatmap_values(table: SummaryTable, group: str, reaction: float) -> np.ndarray:
@@ -266,18 +288,25 @@ def speed_reduction_stats(outcomes: Sequence[OutcomeEntry]) -> dict[str, dict[st
 
 def speed_reduction_figure(outcomes: Sequence[OutcomeEntry], path: Path, *,
                            dpi: int = style.REPORT_DPI, source: str | None = None) -> Path:
+    """Write :func:`draw_speed_reduction` to ``path`` (PNG of :func:`speed_reduction_size`)."""
+    with style.style():
+        fig = draw_speed_reduction(outcomes, dpi=dpi, source=source)
+        return style.save_png(fig, path, dpi)
+
+
+def draw_speed_reduction(outcomes: Sequence[OutcomeEntry], *, dpi: int = style.REPORT_DPI,
+                         source: str | None = None) -> Figure:
     """Distribution of the impact-speed reduction of mitigated simulations per scenario.
 
     One box per scenario (weighted quartiles; whiskers 5th to 95th percentile; diamond =
     mean), all parameter combinations pooled.
 
     :param outcomes: rows of outcomes.csv
-    :param path: PNG file to write; the pixel size is :func:`speed_reduction_size`
     """
     stats = speed_reduction_stats(outcomes)
     groups = list(stats)
     with style.style():
-        fig = style.new_figure(*speed_reduction_size(len(groups)), dpi)
+        fig = style.new_figure(*speed_reduction_size(len(groups), dpi), dpi)
         ax = fig.add_subplot()
         if groups:
             boxes = [{'label': f'{g} (n = {int(stats[g]["n"])})', 'med': stats[g]['median'],
@@ -308,5 +337,4 @@ def speed_reduction_figure(outcomes: Sequence[OutcomeEntry], path: Path, *,
                      'pooled\n(box: weighted quartiles, whiskers: 5th-95th percentile, '
                      'diamond: mean)', fontsize=9.5)
         _footer(fig, source)
-        out = style.save_png(fig, path, dpi)
-    return out
+    return fig

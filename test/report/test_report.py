@@ -1,0 +1,284 @@
+# Copyright 2026 The fcw_ros Authors
+# SPDX-License-Identifier: Apache-2.0
+"""The report: its numbers equal summary.csv, its figures are written at their size and
+carry the plot colours, the HTML page is self-contained."""
+
+from __future__ import annotations
+
+import csv
+import json
+from pathlib import Path
+import re
+
+import numpy as np
+from PIL import Image
+import pytest
+
+from fcw_ros.core.errors import FormatError
+from fcw_ros.report import figures, style
+from fcw_ros.report.report import main, write_report
+from fcw_ros.report.tables import read_run_info, SummaryEntry, SummaryTable
+
+DPI = 50  # small figures keep the tests fast
+
+
+def _raw_summary(path: Path) -> list[dict[str, str]]:
+    with open(path, newline='', encoding='utf-8') as stream:
+        return list(csv.DictReader(stream))
+
+
+def _percent(text: str) -> str:
+    return f'{100.0 * float(text):.1f}'
+
+
+def _md_tables(md: str) -> dict[str, list[list[str]]]:
+    """Tables of report.md keyed by the bold caption line above them."""
+    tables: dict[str, list[list[str]]] = {}
+    lines = md.splitlines()
+    for i, line in enumerate(lines):
+        match = re.fullmatch(r'\*\*(.+)\*\*', line)
+        if not match or i + 2 >= len(lines) or not lines[i + 2].startswith('| '):
+            continue
+        rows = []
+        for row in lines[i + 4:]:  # after the header and the alignment row
+            if not row.startswith('|'):
+                break
+            rows.append([c.strip() for c in row.strip('|').split(' | ')])
+        tables[match.group(1)] = rows
+    return tables
+
+
+def _pixels(path: Path) -> np.ndarray:
+    return np.asarray(Image.open(path).convert('RGB'), dtype=np.int16)
+
+
+def _has_colour(pixels: np.ndarray, colour: str, *, tol: int = 6, min_count: int = 5) -> bool:
+    target = np.array(style.hex_to_rgb(colour), dtype=np.int16)
+    close = np.all(np.abs(pixels - target) <= tol, axis=-1)
+    return int(close.sum()) >= min_count
+
+
+@pytest.fixture(scope='module')
+def report(full_sweep_dir: Path) -> Path:
+    """A full report, written once for the read-only tests of this module."""
+    write_report(full_sweep_dir, dpi=DPI)
+    return full_sweep_dir
+
+
+def test_appendix_numbers_equal_summary_csv(report: Path) -> None:
+    md = (report / 'report.md').read_text(encoding='utf-8')
+    tables = _md_tables(md)
+    raw = _raw_summary(report / 'summary.csv')
+    names = {'ALL': 'all cases', 'CN': 'CN (crossing nearside)', 'CF': 'CF (crossing farside)',
+             'L': 'L (longitudinal)', 'TL': 'TL (turning left)', 'TR': 'TR (turning right)'}
+    checked = 0
+    for group, caption in names.items():
+        shown = {(float(r[0]), float(r[1]), float(r[2])): r for r in tables[caption]}
+        rows = [r for r in raw if r['scenario'] == group]
+        assert len(shown) == len(rows) == 36
+        for row in rows:
+            cells = shown[(float(row['fov_deg']), float(row['trigger_ttc_s']),
+                           float(row['reaction_s']))]
+            assert cells[3] == row['n_cases']
+            assert cells[4:7] == [_percent(row['avoided_rate']), _percent(row['mitigated_rate']),
+                                  _percent(row['no_effect_rate'])]
+            mean = row['mean_speed_reduction_mps']
+            assert cells[7] == ('-' if mean == '' else f'{float(mean):.2f}')
+            checked += 1
+    assert checked == 6 * 36
+
+
+def test_best_combination_is_the_highest_affected_rate(report: Path) -> None:
+    md = (report / 'report.md').read_text(encoding='utf-8')
+    best = next(rows for caption, rows in _md_tables(md).items()
+                if caption.startswith('Combination with the highest'))
+    raw = _raw_summary(report / 'summary.csv')
+    by_label = {row[0].split(' ')[0]: row for row in best}
+    by_label['ALL'] = by_label.pop('all')
+    for group, cells in by_label.items():
+        rows = [r for r in raw if r['scenario'] == group]
+        top = max(float(r['avoided_rate']) + float(r['mitigated_rate']) for r in rows)
+        chosen = next(r for r in rows if (float(r['fov_deg']), float(r['trigger_ttc_s']),
+                                          float(r['reaction_s']))
+                      == (float(cells[2]), float(cells[3]), float(cells[4])))
+        assert float(chosen['avoided_rate']) + float(chosen['mitigated_rate']) == \
+            pytest.approx(top, abs=1e-12)
+        assert cells[5:8] == [_percent(chosen['avoided_rate']),
+                              _percent(chosen['mitigated_rate']),
+                              _percent(chosen['no_effect_rate'])]
+
+
+def test_table1_beside_the_paper(report: Path) -> None:
+    md = (report / 'report.md').read_text(encoding='utf-8')
+    table = _md_tables(md)['Best combination per scenario']
+    raw = _raw_summary(report / 'summary.csv')
+    at = {r['scenario']: r for r in raw
+          if (float(r['fov_deg']), float(r['trigger_ttc_s']), float(r['reaction_s']))
+          == (70.0, 2.6, 0.6)}
+    ours = next(r for r in table if r[0] == 'this run: FOV 70 / FCW 2.6 s / DR 0.6 s'
+                and r[1] == 'avoided %')
+    assert ours[2:] == [_percent(at[s]['avoided_rate']) for s in ('CN', 'CF', 'L', 'TL', 'TR')]
+    paper = next(r for r in table if r[0] == 'paper: FOV 70 / FCW 2.6 s / DR 0.6 s'
+                 and r[1] == 'avoided %')
+    assert paper[2:] == ['81', '93', '81', '87', '76']  # SPEC.md section 9
+    fov50 = _md_tables(md)[next(c for c in _md_tables(md) if c.startswith('FOV 50 deg, DR 0.9'))]
+    row = next(r for r in fov50 if r[0] == 'this run: FCW 2 s' and r[1] == 'mitigated %')
+    at = {r['scenario']: r for r in raw
+          if (float(r['fov_deg']), float(r['trigger_ttc_s']), float(r['reaction_s']))
+          == (50.0, 2.0, 0.9)}
+    assert row[2:] == [_percent(at[s]['mitigated_rate']) for s in ('CN', 'CF', 'L', 'TL', 'TR')]
+
+
+def test_data_source_is_named_and_synthetic_flagged(report: Path) -> None:
+    md = (report / 'report.md').read_text(encoding='utf-8')
+    assert 'Data source: synthetic paper-like population (test).' in md
+    assert 'SYNTHETIC DATA' in md
+    html = (report / 'report.html').read_text(encoding='utf-8')
+    assert 'SYNTHETIC DATA' in html
+
+
+def test_without_run_json_the_source_is_unknown(sweep_dir: Path) -> None:
+    (sweep_dir / 'run.json').unlink()
+    files = write_report(sweep_dir, dpi=DPI, html=False)
+    md = files.markdown.read_text(encoding='utf-8')
+    assert 'Data source: not stated' in md
+    assert 'SYNTHETIC DATA' not in md
+    assert 'data source unknown' in files.warnings
+    files = write_report(sweep_dir, dpi=DPI, html=False, source='Euro NCAP set')
+    assert 'Data source: Euro NCAP set.' in files.markdown.read_text(encoding='utf-8')
+
+
+def test_every_figure_is_written_at_its_size_and_not_blank(report: Path) -> None:
+    fig_dir = report / 'figures'
+    groups = ['ALL', 'CN', 'CF', 'L', 'TL', 'TR']
+    for group in groups:
+        pixels = _pixels(fig_dir / f'scatter_{group}.png')
+        assert pixels.shape[1::-1] == figures.scatter_size(DPI)
+        for i in range(3):  # every FOV colour is drawn (marker edges)
+            assert _has_colour(pixels, style.fov_colour(i)), (group, i)
+        pixels = _pixels(fig_dir / f'heatmap_avoidance_{group}.png')
+        assert pixels.shape[1::-1] == figures.heatmap_size(3, DPI)
+        assert len(np.unique(pixels.reshape(-1, 3), axis=0)) > 50
+    pixels = _pixels(fig_dir / 'speed_reduction_mitigated.png')
+    assert pixels.shape[1::-1] == figures.speed_reduction_size(5, DPI)
+    assert _has_colour(pixels, style.OUTCOME_COLOURS['mitigated'], min_count=200)
+
+
+def test_scatter_points_are_drawn_at_their_rates(tmp_path: Path) -> None:
+    fovs, triggers, reactions = (30.0, 50.0), (1.7, 2.6), (0.6, 1.2)
+    entries = []
+    for i, fov in enumerate(fovs):
+        for j, trigger in enumerate(triggers):
+            for k, reaction in enumerate(reactions):
+                avoided = 0.25 + 0.35 * i + 0.15 * j
+                mitigated = 0.10 + 0.25 * k + 0.05 * j
+                entries.append(SummaryEntry('ALL', fov, trigger, reaction, 10, avoided,
+                                            mitigated, 1.0 - avoided - mitigated, 1.0))
+    table = SummaryTable(entries)
+    dpi = 80
+    with style.style():
+        fig = figures.draw_scatter(table, 'ALL', dpi=dpi, show_paper=False)
+        path = style.save_png(fig, tmp_path / 'scatter.png', dpi)
+    pixels = _pixels(path)
+    height = pixels.shape[0]
+    ax = fig.axes[0]
+    for entry in entries:
+        i, k = fovs.index(entry.fov_deg), reactions.index(entry.reaction_s)
+        x, y = ax.transData.transform((100 * entry.avoided_rate, 100 * entry.mitigated_rate))
+        pixel = pixels[int(round(height - y)), int(round(x))]
+        expected = style.hex_to_rgb(style.point_fill(i, k, len(reactions)))
+        assert np.all(np.abs(pixel - expected) <= 8), (entry.combination, pixel, expected)
+
+
+def test_heatmap_cells_have_the_colour_of_their_rate(sweep_dir: Path) -> None:
+    """Sample each cell off its centre (clear of its label) at the axes transform."""
+    from matplotlib import colormaps
+
+    from fcw_ros.report.tables import read_summary
+    table = SummaryTable(read_summary(sweep_dir / 'summary.csv'))
+    dpi = 60
+    with style.style():
+        fig = figures.draw_heatmap(table, 'TR', dpi=dpi)
+        path = style.save_png(fig, sweep_dir / 'heat.png', dpi)
+    pixels = _pixels(path)
+    height = pixels.shape[0]
+    cmap = colormaps[style.HEATMAP_CMAP]
+    raw = _raw_summary(sweep_dir / 'summary.csv')
+    for k, reaction in enumerate(table.reactions):
+        ax = fig.axes[k]
+        for r, fov in enumerate(table.fovs):
+            for c, trigger in enumerate(table.triggers):
+                row = next(x for x in raw if x['scenario'] == 'TR'
+                           and (float(x['fov_deg']), float(x['trigger_ttc_s']),
+                                float(x['reaction_s'])) == (fov, trigger, reaction))
+                expected = np.array(cmap(float(row['avoided_rate']))[:3]) * 255
+                x, y = ax.transData.transform((c - 0.38, r + 0.38))
+                pixel = pixels[int(round(height - y)), int(round(x))]
+                assert np.all(np.abs(pixel - expected) <= 3), (reaction, fov, trigger)
+
+
+def test_html_is_self_contained(report: Path) -> None:
+    html = (report / 'report.html').read_text(encoding='utf-8')
+    assert 'http:' not in html and 'https:' not in html
+    assert '<link' not in html and '<script' not in html and 'url(' not in html
+    assert 'href=' not in html
+    sources = re.findall(r'src="([^"]*)"', html)
+    assert len(sources) == 13
+    assert all(s.startswith('data:image/png;base64,') for s in sources)
+    for png in (report / 'figures').glob('*.png'):
+        assert b'http' not in png.read_bytes()
+
+
+def test_summary_disagreeing_with_outcomes_is_reported(sweep_dir: Path) -> None:
+    path = sweep_dir / 'summary.csv'
+    lines = path.read_text(encoding='utf-8').splitlines()
+    cells = lines[1].split(',')
+    cells[5] = repr(float(cells[5]) + 0.125)
+    lines[1] = ','.join(cells)
+    path.write_text('\n'.join(lines) + '\n', encoding='utf-8')
+    files = write_report(sweep_dir, dpi=DPI, html=False)
+    assert 'summary.csv DISAGREES with outcomes.csv' in files.markdown.read_text()
+    assert 'summary.csv disagrees with outcomes.csv' in files.warnings
+
+
+def test_consistent_summary_is_confirmed(report: Path) -> None:
+    md = (report / 'report.md').read_text(encoding='utf-8')
+    assert f'({6 * 36 * 3} rates compared)' in md
+
+
+def test_grid_without_the_paper_combinations_shows_no_paper_rates(sweep_dir: Path) -> None:
+    path = sweep_dir / 'summary.csv'
+    rows = _raw_summary(path)
+    kept = [r for r in rows if float(r['fov_deg']) != 70.0 and float(r['reaction_s']) != 0.9]
+    with open(path, 'w', newline='', encoding='utf-8') as stream:
+        writer = csv.DictWriter(stream, fieldnames=list(rows[0]), lineterminator='\n')
+        writer.writeheader()
+        writer.writerows(kept)
+    (sweep_dir / 'outcomes.csv').unlink()
+    files = write_report(sweep_dir, dpi=DPI, html=False)
+    md = files.markdown.read_text(encoding='utf-8')
+    assert 'paper: FOV 70' not in md
+    assert 'paper: all FCW triggers' not in md
+    assert 'outcomes.csv missing' in files.warnings
+    assert 'speed_reduction' not in files.figures
+    assert len(_md_tables(md)['all cases']) == 2 * 4 * 2
+    assert 'scatter_CN' in files.figures and 'heatmap_TR' in files.figures
+
+
+def test_cli(sweep_dir: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    assert main([str(sweep_dir), '--dpi', str(DPI), '--no-html']) == 0
+    assert (sweep_dir / 'report.md').exists() and not (sweep_dir / 'report.html').exists()
+    (sweep_dir / 'summary.csv').unlink()
+    assert main([str(sweep_dir)]) == 2
+    assert 'summary.csv' in capsys.readouterr().err
+
+
+def test_bad_run_json_names_the_field(tmp_path: Path) -> None:
+    path = tmp_path / 'run.json'
+    path.write_text(json.dumps({'source': 12}), encoding='utf-8')
+    with pytest.raises(FormatError, match="'source'"):
+        read_run_info(path)
+    path.write_text('[1, 2]', encoding='utf-8')
+    with pytest.raises(FormatError, match='JSON object'):
+        read_run_info(path)
+    assert read_run_info(tmp_path / 'missing.json').source is None
