@@ -1,0 +1,459 @@
+# Copyright 2026 The fcw_ros Authors
+# SPDX-License-Identifier: Apache-2.0
+"""Import cases from three CSV tables: cases, samples and (optionally) occluders.
+
+The columns are described in ``docs/import.md``; ``examples/csv/`` holds an example.
+Every bad row becomes an error naming the file, the line and the column, the case it
+belongs to is not loaded, and every other case still is.
+
+This module also holds the small CSV table reader the PCM importer uses.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+import csv
+from dataclasses import dataclass, field
+import math
+import os
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from fcw_ros.core.case import CYCLIST_LENGTH, CYCLIST_WIDTH, SCENARIO_LABELS
+from fcw_ros.core.errors import CaseError, FcwError, FormatError
+from fcw_ros.io.cases import CaseFormatError, LoadResult
+from fcw_ros.io.impact import ALIGN_MODES, AlignMode, assemble_case, RawTrack, \
+    speed_from_positions
+
+__all__ = [
+    'CASES_COLUMNS',
+    'ErrorSink',
+    'OCCLUDER_COLUMNS',
+    'PARTICIPANTS',
+    'SAMPLE_COLUMNS',
+    'Row',
+    'Table',
+    'load_csv_cases',
+    'parse_number',
+    'read_occluder_rows',
+    'read_table',
+]
+
+PathLike = str | os.PathLike[str]
+PARTICIPANTS = ('car', 'cyclist')
+CASES_COLUMNS = ('case_id', 'scenario', 'weight', 'original_brake_time', 'car_length',
+                 'car_width', 'cyclist_length', 'cyclist_width')
+CASES_REQUIRED = ('case_id', 'car_length', 'car_width')
+SAMPLE_COLUMNS = ('case_id', 'participant', 't', 'x', 'y', 'yaw', 'speed')
+SAMPLES_REQUIRED = ('case_id', 'participant', 't', 'x', 'y', 'yaw')
+OCCLUDER_COLUMNS = ('case_id', 'occluder_id', 'kind', 'vertex', 'x', 'y')
+OCCLUDERS_REQUIRED = ('case_id', 'occluder_id', 'vertex', 'x', 'y')
+_DELIMITERS = (',', ';', '\t')
+
+
+@dataclass(frozen=True)
+class Row:
+    """One data row of a table: its line number and its cells by canonical column name."""
+
+    line: int
+    cells: Mapping[str, str]
+
+    def get(self, column: str) -> str:
+        """The stripped cell of ``column`` ('' when the column is absent or the cell empty)."""
+        return self.cells.get(column, '').strip()
+
+
+@dataclass
+class Table:
+    """A CSV table read by :func:`read_table`.
+
+    :param path: the file
+    :param columns: canonical names of the columns present
+    :param rows: the data rows (blank lines skipped)
+    :param errors: rows that could not be split into the header's cells
+    """
+
+    path: str
+    columns: tuple[str, ...]
+    rows: list[Row] = field(default_factory=list)
+    errors: list[FcwError] = field(default_factory=list)
+
+
+def _sniff_delimiter(header: str) -> str:
+    counts = {d: header.count(d) for d in _DELIMITERS}
+    best = max(_DELIMITERS, key=lambda d: counts[d])
+    return best if counts[best] else ','
+
+
+def read_table(path: PathLike, *, required: Sequence[str], optional: Sequence[str] = (),
+               aliases: Mapping[str, Sequence[str]] | None = None,
+               delimiter: str | None = None) -> Table:
+    """Read a CSV file with a header row; column names match case-insensitively.
+
+    :param path: the CSV file (UTF-8, an Excel byte-order mark is fine)
+    :param required: canonical names of the columns that must be present
+    :param optional: canonical names of columns that may be present
+    :param aliases: other accepted header names for a canonical name
+    :param delimiter: cell separator; None detects ``,`` ``;`` or tab from the header
+    :raises FormatError: the file is missing or empty, or a required column is missing
+        (``line=1`` and ``field`` = the column)
+    """
+    name = os.fspath(path)
+    try:
+        handle = open(name, newline='', encoding='utf-8-sig')
+    except FileNotFoundError:
+        raise FormatError(name, 'no such file') from None
+    except IsADirectoryError:
+        raise FormatError(name, 'is a directory, not a CSV file') from None
+    except OSError as exc:
+        raise FormatError(name, f'cannot read ({exc.strerror or exc})') from None
+    with handle:
+        try:
+            text = handle.read()
+        except UnicodeDecodeError as exc:
+            raise FormatError(name, f'not UTF-8 text ({exc.reason} at byte {exc.start})'
+                              ) from None
+    first_line = text.split('\n', 1)[0]
+    if not first_line.strip():
+        raise FormatError(name, 'empty file: no header row', line=1)
+    sep = delimiter or _sniff_delimiter(first_line)
+    reader = csv.reader(text.splitlines(keepends=True), delimiter=sep)
+    header = next(reader)
+    wanted = {}
+    for canonical in (*required, *optional):
+        for accepted in (canonical, *((aliases or {}).get(canonical, ()))):
+            wanted[accepted.strip().lower()] = canonical
+    index: dict[str, int] = {}
+    for position, raw_name in enumerate(header):
+        canonical = wanted.get(raw_name.strip().lower())
+        if canonical is None:
+            continue
+        if canonical in index:
+            raise FormatError(name, f'column {canonical!r} appears twice in the header',
+                              line=1, field=canonical)
+        index[canonical] = position
+    for canonical in required:
+        if canonical not in index:
+            names = [canonical, *((aliases or {}).get(canonical, ()))]
+            accepted = ' or '.join(repr(n) for n in names)
+            raise FormatError(name, f'missing column {accepted} in the header', line=1,
+                              field=canonical)
+    table = Table(name, tuple(index))
+    width = len(header)
+    for cells in reader:
+        line = reader.line_num
+        if not any(cell.strip() for cell in cells):
+            continue
+        if len(cells) != width:
+            table.errors.append(FormatError(
+                name, f'{len(cells)} cells where the header has {width}', line=line))
+            continue
+        table.rows.append(Row(line, {c: cells[i] for c, i in index.items()}))
+    return table
+
+
+def parse_number(row: Row, column: str, path: str, *, case_id: str = '?',
+                 decimal: str = '.', default: float | None = None) -> float:
+    """A finite number from a cell.
+
+    :param row: the row
+    :param column: canonical column name
+    :param path: the file, for the error
+    :param case_id: the case the row belongs to, for the error
+    :param decimal: decimal separator (``.`` or ``,``)
+    :param default: value of an empty cell; None makes an empty cell an error
+    :raises CaseFormatError: the cell is empty (without default), not a number, NaN or inf
+    """
+    text = row.get(column)
+    if not text:
+        if default is not None:
+            return default
+        raise CaseFormatError(path, 'empty cell', line=row.line, case_id=case_id, field=column)
+    if decimal != '.':
+        text = text.replace(decimal, '.')
+    try:
+        value = float(text)
+    except ValueError:
+        raise CaseFormatError(path, f'not a number: {row.get(column)!r}', line=row.line,
+                              case_id=case_id, field=column) from None
+    if not math.isfinite(value):
+        raise CaseFormatError(path, f'must be finite, got {row.get(column)!r}',
+                              line=row.line, case_id=case_id, field=column)
+    return value
+
+
+@dataclass
+class _CaseRow:
+    line: int
+    scenario: str
+    weight: float
+    brake: float | None
+    car_size: tuple[float, float]
+    cyclist_size: tuple[float, float]
+
+
+@dataclass
+class _Samples:
+    lines: list[int] = field(default_factory=list)
+    values: list[tuple[float, float, float, float, float | None]] = field(default_factory=list)
+
+
+class ErrorSink:
+    """Errors collected while reading, and the case ids they rule out."""
+
+    def __init__(self) -> None:
+        self.items: list[FcwError] = []
+        self.bad_cases: set[str] = set()
+
+    def add(self, error: FcwError, case_id: str | None = None) -> None:
+        self.items.append(error)
+        if case_id:
+            self.bad_cases.add(case_id)
+
+
+def _positive(row: Row, column: str, path: str, case_id: str, *,
+              default: float | None = None) -> float:
+    value = parse_number(row, column, path, case_id=case_id, default=default)
+    if value <= 0.0:
+        raise CaseFormatError(path, f'must be > 0, got {value:g}', line=row.line,
+                              case_id=case_id, field=column)
+    return value
+
+
+def _read_cases_table(path: PathLike, errors: ErrorSink, delimiter: str | None
+                      ) -> dict[str, _CaseRow]:
+    table = read_table(path, required=CASES_REQUIRED,
+                       optional=[c for c in CASES_COLUMNS if c not in CASES_REQUIRED],
+                       delimiter=delimiter)
+    for error in table.errors:
+        errors.add(error)
+    cases: dict[str, _CaseRow] = {}
+    for row in table.rows:
+        case_id = row.get('case_id')
+        if not case_id:
+            errors.add(CaseFormatError(table.path, 'empty case id', line=row.line,
+                                       field='case_id'))
+            continue
+        if case_id in cases or case_id in errors.bad_cases:
+            first = cases[case_id].line if case_id in cases else None
+            reason = 'duplicate case id' + (f' (first on line {first})' if first else '')
+            errors.add(CaseFormatError(table.path, reason, line=row.line, case_id=case_id,
+                                       field='case_id'), case_id)
+            continue
+        try:
+            scenario = row.get('scenario').upper() or 'UNKNOWN'
+            if scenario not in SCENARIO_LABELS:
+                raise CaseFormatError(table.path, f'unknown scenario {row.get("scenario")!r} '
+                                      f'(expected one of {", ".join(SCENARIO_LABELS)})',
+                                      line=row.line, case_id=case_id, field='scenario')
+            weight = _positive(row, 'weight', table.path, case_id, default=1.0)
+            brake_text = row.get('original_brake_time')
+            brake = (parse_number(row, 'original_brake_time', table.path, case_id=case_id)
+                     if brake_text and brake_text.lower() not in ('null', 'none', 'nan')
+                     else None)
+            car_size = (_positive(row, 'car_length', table.path, case_id),
+                        _positive(row, 'car_width', table.path, case_id))
+            cyclist_size = (
+                _positive(row, 'cyclist_length', table.path, case_id, default=CYCLIST_LENGTH),
+                _positive(row, 'cyclist_width', table.path, case_id, default=CYCLIST_WIDTH))
+        except CaseFormatError as exc:
+            errors.add(exc, case_id)
+            continue
+        cases[case_id] = _CaseRow(row.line, scenario, weight, brake, car_size, cyclist_size)
+    return cases
+
+
+def _read_samples_table(path: PathLike, errors: ErrorSink, delimiter: str | None
+                        ) -> tuple[str, bool, dict[tuple[str, str], _Samples]]:
+    table = read_table(path, required=SAMPLES_REQUIRED, optional=('speed',),
+                       delimiter=delimiter)
+    for error in table.errors:
+        errors.add(error)
+    has_speed = 'speed' in table.columns
+    samples: dict[tuple[str, str], _Samples] = {}
+    for row in table.rows:
+        case_id = row.get('case_id')
+        if not case_id:
+            errors.add(CaseFormatError(table.path, 'empty case id', line=row.line,
+                                       field='case_id'))
+            continue
+        participant = row.get('participant').lower()
+        try:
+            if participant not in PARTICIPANTS:
+                raise CaseFormatError(table.path,
+                                      f'unknown participant {row.get("participant")!r} '
+                                      f'(expected {" or ".join(PARTICIPANTS)})',
+                                      line=row.line, case_id=case_id, field='participant')
+            values = tuple(parse_number(row, c, table.path, case_id=case_id)
+                           for c in ('t', 'x', 'y', 'yaw'))
+            speed = (parse_number(row, 'speed', table.path, case_id=case_id)
+                     if has_speed else None)
+            if speed is not None and speed < 0.0:
+                raise CaseFormatError(table.path, f'negative speed {speed:g}', line=row.line,
+                                      case_id=case_id, field='speed')
+        except CaseFormatError as exc:
+            errors.add(exc, case_id)
+            continue
+        entry = samples.setdefault((case_id, participant), _Samples())
+        entry.lines.append(row.line)
+        entry.values.append((*values, speed))
+    return table.path, has_speed, samples
+
+
+def read_occluder_rows(path: PathLike, errors: list[FcwError] | None = None, *,
+                       case_column: bool = True, delimiter: str | None = None
+                       ) -> tuple[dict[str, list[dict[str, Any]]], set[str]]:
+    """Read an occluders table, one row per polygon vertex (see ``docs/import.md``).
+
+    :param path: the CSV file
+    :param errors: list the row errors are appended to (a new one if None)
+    :param case_column: whether the table has a ``case_id`` column; without it every
+        occluder is filed under the case id ''
+    :param delimiter: cell separator; None detects it
+    :returns: occluder mappings (``id``, ``kind``, ``polygon``) by case id, in the order of
+        first appearance with vertices sorted by ``vertex``, and the case ids with a bad row
+    :raises FormatError: the file cannot be read or misses a column
+    """
+    sink = errors if errors is not None else []
+    required = OCCLUDERS_REQUIRED if case_column else OCCLUDERS_REQUIRED[1:]
+    table = read_table(path, required=required, optional=('kind',), delimiter=delimiter)
+    sink.extend(table.errors)
+    bad: set[str] = set()
+    polygons: dict[str, dict[str, dict[str, Any]]] = {}
+    for row in table.rows:
+        case_id = row.get('case_id') if case_column else ''
+        if case_column and not case_id:
+            sink.append(CaseFormatError(table.path, 'empty case id', line=row.line,
+                                        field='case_id'))
+            continue
+        occ_id = row.get('occluder_id')
+        try:
+            if not occ_id:
+                raise CaseFormatError(table.path, 'empty occluder id', line=row.line,
+                                      case_id=case_id or '?', field='occluder_id')
+            vertex = parse_number(row, 'vertex', table.path, case_id=case_id or '?')
+            if vertex != int(vertex):
+                raise CaseFormatError(table.path, f'vertex must be an integer, got {vertex:g}',
+                                      line=row.line, case_id=case_id or '?', field='vertex')
+            x = parse_number(row, 'x', table.path, case_id=case_id or '?')
+            y = parse_number(row, 'y', table.path, case_id=case_id or '?')
+            entry = polygons.setdefault(case_id, {}).setdefault(
+                occ_id, {'id': occ_id, 'kind': '', 'points': {}, 'line': row.line})
+            kind = row.get('kind')
+            if kind and entry['kind'] and entry['kind'] != kind:
+                raise CaseFormatError(table.path, f'kind {kind!r} differs from '
+                                      f'{entry["kind"]!r} on line {entry["line"]}',
+                                      line=row.line, case_id=case_id or '?', field='kind')
+            if kind and not entry['kind']:
+                entry['kind'], entry['line'] = kind, row.line
+            if int(vertex) in entry['points']:
+                raise CaseFormatError(table.path, f'vertex {int(vertex)} of occluder '
+                                      f'{occ_id!r} given twice', line=row.line,
+                                      case_id=case_id or '?', field='vertex')
+            entry['points'][int(vertex)] = (x, y)
+        except CaseFormatError as exc:
+            sink.append(exc)
+            bad.add(case_id)
+    out: dict[str, list[dict[str, Any]]] = {}
+    for case_id, by_id in polygons.items():
+        out[case_id] = [{'id': o['id'], 'kind': o['kind'] or 'unknown',
+                         'polygon': [list(o['points'][k]) for k in sorted(o['points'])]}
+                        for o in by_id.values()]
+    return out, bad
+
+
+def _raw_track(samples: _Samples, has_speed: bool) -> tuple[RawTrack, list[int]]:
+    order = sorted(range(len(samples.values)), key=lambda i: samples.values[i][0])
+    values = np.array([samples.values[i][:4] for i in order], dtype=np.float64)
+    lines = [samples.lines[i] for i in order]
+    t, x, y, yaw = values.T
+    if has_speed:
+        speed = np.array([samples.values[i][4] for i in order], dtype=np.float64)
+    elif t.shape[0] >= 2 and np.all(np.diff(t) > 0):
+        speed = speed_from_positions(t, x, y)
+    else:
+        speed = np.zeros_like(t)  # check_raw_track reports the real problem (times)
+    return RawTrack(t, x, y, yaw, speed), lines
+
+
+def _relocate(error: CaseError, case_source: str, occluders_path: str) -> CaseError:
+    """Point a case error at the table its field comes from."""
+    if error.field.startswith(('car.track', 'cyclist.track', 'track')):
+        return error  # the samples table (with the row when one is to blame)
+    source = occluders_path if error.field.startswith('occluders') else case_source
+    return CaseError(error.case_id, error.field, error.reason, source=source or case_source)
+
+
+def load_csv_cases(cases_csv: PathLike, samples_csv: PathLike,
+                   occluders_csv: PathLike | None = None, *, align: AlignMode = 'contact',
+                   delimiter: str | None = None) -> LoadResult:
+    """Load cases from the CSV tables described in ``docs/import.md``.
+
+    :param cases_csv: one row per case: ``case_id, scenario, weight, original_brake_time,
+        car_length, car_width, cyclist_length, cyclist_width`` (only ``case_id`` and the
+        car size are required; the cyclist defaults to 1.9 m x 0.5 m)
+    :param samples_csv: one row per sample: ``case_id, participant (car|cyclist), t, x, y,
+        yaw[, speed]`` (s, m, rad, m/s); without a ``speed`` column the speed comes from
+        the positions by finite differences; rows may be in any order
+    :param occluders_csv: optional, one row per polygon vertex:
+        ``case_id, occluder_id, kind, vertex, x, y``
+    :param align: ``contact`` (default) puts the first contact of the two boxes at
+        ``t = 0``; ``given`` keeps ``t`` as in the file (it must reach ``t = 0``)
+    :param delimiter: cell separator of all three files; None detects it per file
+    :returns: the good cases in the order of the cases table, and one error per bad row
+        or case (file, line, case id, field)
+    :raises FormatError: a table cannot be read at all or misses a required column
+    """
+    if align not in ALIGN_MODES:
+        raise ValueError(f'align must be one of {ALIGN_MODES}, got {align!r}')
+    errors = ErrorSink()
+    case_rows = _read_cases_table(cases_csv, errors, delimiter)
+    samples_path, has_speed, samples = _read_samples_table(samples_csv, errors, delimiter)
+    occluders: dict[str, list[dict[str, Any]]] = {}
+    occluders_path = ''
+    if occluders_csv is not None:
+        occluders_path = os.fspath(occluders_csv)
+        occ_errors: list[FcwError] = []
+        occluders, bad = read_occluder_rows(occluders_csv, occ_errors, delimiter=delimiter)
+        for error in occ_errors:
+            errors.add(error)
+        errors.bad_cases |= bad
+    cases_path = os.fspath(cases_csv)
+    for case_id in sorted({cid for cid, _ in samples} - set(case_rows) - errors.bad_cases):
+        first = min(min(s.lines) for (cid, _), s in samples.items() if cid == case_id)
+        errors.add(CaseFormatError(samples_path, f'case {case_id!r} has samples but no row '
+                                   f'in {Path(cases_path).name}', line=first,
+                                   case_id=case_id, field='case_id'))
+    for case_id in sorted(set(occluders) - set(case_rows) - errors.bad_cases):
+        errors.add(CaseError(case_id, 'occluders', f'occluders given for a case with no row in '
+                             f'{Path(cases_path).name}', source=occluders_path))
+    result = LoadResult(source=cases_path)
+    for case_id, info in case_rows.items():
+        if case_id in errors.bad_cases:
+            continue
+        source = f'{cases_path}:{info.line}'
+        tracks = {}
+        missing = [p for p in PARTICIPANTS if (case_id, p) not in samples]
+        if missing:
+            errors.add(CaseError(case_id, f'{missing[0]}.track',
+                                 f'no {missing[0]} rows in {Path(samples_path).name}',
+                                 source=source))
+            continue
+        for participant in PARTICIPANTS:
+            tracks[participant] = _raw_track(samples[(case_id, participant)], has_speed)
+        try:
+            case = assemble_case(
+                case_id, car=tracks['car'][0], car_size=info.car_size,
+                cyclist=tracks['cyclist'][0], cyclist_size=info.cyclist_size,
+                occluders=occluders.get(case_id, ()), scenario=info.scenario,
+                weight=info.weight, original_brake_time=info.brake, align=align,
+                meta={'imported_from': 'csv'}, source=samples_path,
+                car_lines=tracks['car'][1], cyclist_lines=tracks['cyclist'][1])
+        except CaseError as exc:
+            errors.add(_relocate(exc, source, occluders_path), case_id)
+            continue
+        result.cases.append(case)
+    result.errors = errors.items
+    return result
