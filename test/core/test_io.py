@@ -122,6 +122,7 @@ def test_line_numbers_count_blank_lines(tmp_path: Path) -> None:
     assert isinstance(error, CaseFormatError) and isinstance(error, FormatError)
     assert (error.path, error.line, error.case_id) == (str(path), 4, 'B')
     assert f'{path}:4' in str(error) and "'B'" in str(error)
+    assert 'column 24' in error.reason      # the column within the line, not past its end
 
 
 def test_case_error_source_is_file_and_line(tmp_path: Path) -> None:

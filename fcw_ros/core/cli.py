@@ -1,0 +1,298 @@
+# Copyright 2026 The fcw_ros Authors
+# SPDX-License-Identifier: Apache-2.0
+"""The command line of the core: ``python -m fcw_ros.core --cases FILE --out DIR``.
+
+Runs every case of an ``fcw-case/1`` file over a parameter grid (the paper's by default)
+and writes into ``DIR``:
+
+- ``outcomes.csv`` and ``summary.csv`` (SPEC.md section 8);
+- ``errors.txt``: one line per rejected case (file:line, case id, field, reason), empty
+  when every case was good;
+- ``table1.txt``: the Table-1-like text table, also printed on stdout.
+
+Exit status: 0 on success (also when bad cases were skipped, unless ``--strict``), 1 when
+the case file cannot be read or holds no valid case (or, with ``--strict``, any bad case),
+2 for invalid parameters (argparse style), 130 when interrupted (the rows written so far
+stay in ``outcomes.csv``; ``--resume`` continues from them).
+
+:func:`run_core` is the same run as a function; the ``sweep`` executable calls it for
+``--engine core``.
+"""
+
+from __future__ import annotations
+
+import argparse
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+import os
+from pathlib import Path
+import sys
+from typing import TextIO
+
+from fcw_ros.core.case import Case, G
+from fcw_ros.core.errors import FcwError, FormatError, ParameterError
+from fcw_ros.core.evaluate import OutcomeRecord, run_sweep
+from fcw_ros.core.params import PAPER_GRID, ParamGrid
+from fcw_ros.core.results import (completed_case_ids, format_table1, OutcomeWriter,
+                                  read_outcomes_csv, summarize, SummaryRow,
+                                  write_outcomes_csv, write_summary_csv)
+from fcw_ros.io.cases import error_record, load_cases
+
+__all__ = ['Classifier', 'RunResult', 'apply_classifier', 'build_parser', 'grid_from_args',
+           'main', 'run_core']
+
+Classifier = Callable[[Case], str]
+"""Maps a case to a scenario label (CN, CF, L, TL, TR, OTHER); used for UNKNOWN cases."""
+
+OUTCOMES_FILE = 'outcomes.csv'
+SUMMARY_FILE = 'summary.csv'
+ERRORS_FILE = 'errors.txt'
+TABLE_FILE = 'table1.txt'
+CHUNK_CASES = 256
+_MAX_ERRORS_SHOWN = 20
+
+
+@dataclass
+class RunResult:
+    """What :func:`run_core` did.
+
+    :param n_cases: valid cases in the file
+    :param errors: rejected lines of the case file
+    :param records: every outcome record (resumed ones first), case then grid order
+    :param summary: the summary rows written to summary.csv
+    :param n_resumed: cases taken over from an earlier outcomes.csv (``resume=True``)
+    """
+
+    n_cases: int = 0
+    errors: list[FcwError] = field(default_factory=list)
+    records: list[OutcomeRecord] = field(default_factory=list)
+    summary: list[SummaryRow] = field(default_factory=list)
+    n_resumed: int = 0
+
+
+def apply_classifier(cases: Sequence[Case], classify: Classifier | None) -> list[Case]:
+    """Give every ``UNKNOWN`` case the label ``classify`` returns; other cases are kept.
+
+    With ``classify=None`` (the default until the trajectory classifier exists) UNKNOWN
+    cases keep their label and are summarised as their own group.
+
+    :param cases: validated cases
+    :param classify: case -> scenario label, or None
+    """
+    if classify is None:
+        return list(cases)
+    return [case.with_scenario(classify(case)) if case.scenario == 'UNKNOWN' else case
+            for case in cases]
+
+
+def _resume_records(path: Path, cases: Sequence[Case], grid: ParamGrid) -> list[OutcomeRecord]:
+    """Rows of an interrupted run that can be kept: complete cases of this file and grid."""
+    if not path.exists():
+        return []
+    old = read_outcomes_csv(path, allow_truncated=True)
+    combos = grid.combinations()
+    wanted = set(combos)
+    foreign = [r for r in old if (r.fov_deg, r.trigger_ttc_s, r.reaction_s) not in wanted]
+    if foreign:
+        r = foreign[0]
+        raise FormatError(str(path), f'cannot resume: combination FOV {r.fov_deg:g} / '
+                          f'trigger {r.trigger_ttc_s:g} / DR {r.reaction_s:g} is not in the '
+                          'grid of this run (remove the file or run without --resume)')
+    ids = {case.case_id for case in cases}
+    complete = completed_case_ids(old, combos) & ids
+    return [r for r in old if r.case_id in complete]
+
+
+def run_core(cases_path: str | os.PathLike[str], out_dir: str | os.PathLike[str],
+             grid: ParamGrid = PAPER_GRID, *, workers: int = 1,
+             classify: Classifier | None = None, resume: bool = False,
+             progress: Callable[[int, int], None] | None = None) -> RunResult:
+    """Load a case file, evaluate it over ``grid`` and write the result files into ``out_dir``.
+
+    Outcomes are written chunk by chunk as they are computed (and flushed), so an
+    interrupted run keeps what it finished; with ``resume`` the complete cases of an
+    existing ``outcomes.csv`` are kept and only the others are evaluated.
+
+    :param cases_path: ``fcw-case/1`` file (``.jsonl`` or ``.jsonl.gz``)
+    :param out_dir: output directory (created)
+    :param grid: parameter grid
+    :param workers: processes for the evaluation
+    :param classify: labels UNKNOWN cases (see :func:`apply_classifier`)
+    :param resume: continue an interrupted run in ``out_dir``
+    :param progress: called as ``progress(cases_done, cases_total)``
+    :raises FormatError: the case file cannot be read, or ``resume`` finds a foreign file
+    :raises ParameterError: the grid is invalid
+    """
+    grid.validate()
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    loaded = load_cases(cases_path)
+    result = RunResult(n_cases=len(loaded.cases), errors=list(loaded.errors))
+    with open(out / ERRORS_FILE, 'w', encoding='utf-8') as handle:
+        for error in loaded.errors:
+            handle.write(f'{error_record(error)}\n')
+    cases = apply_classifier(loaded.cases, classify)
+    outcomes_path = out / OUTCOMES_FILE
+    kept = _resume_records(outcomes_path, cases, grid) if resume else []
+    if resume:
+        # Rewrite the file with the complete cases only: no half case, no cut line.
+        write_outcomes_csv(outcomes_path, kept)
+    done_ids = {r.case_id for r in kept}
+    todo = [case for case in cases if case.case_id not in done_ids]
+    result.n_resumed = len(cases) - len(todo)
+    records = list(kept)
+    with OutcomeWriter(outcomes_path, append=resume) as writer:
+        total = len(cases)
+        for start in range(0, len(todo), CHUNK_CASES):
+            chunk = run_sweep(todo[start:start + CHUNK_CASES], grid, workers=workers)
+            writer.write(chunk)
+            records.extend(chunk)
+            if progress is not None:
+                progress(result.n_resumed + min(start + CHUNK_CASES, len(todo)), total)
+    result.records = records
+    result.summary = summarize(records)
+    write_summary_csv(out / SUMMARY_FILE, result.summary)
+    (out / TABLE_FILE).write_text(format_table1(result.summary) if result.summary else '',
+                                  encoding='utf-8')
+    return result
+
+
+# --------------------------------------------------------------------------- argparse
+
+def _float(text: str) -> float:
+    try:
+        return float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f'not a number: {text!r}') from None
+
+
+def _workers(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f'not an integer: {text!r}') from None
+    if value < 1:
+        raise argparse.ArgumentTypeError(f'must be >= 1, got {value}')
+    return value
+
+
+def build_parser(prog: str = 'python -m fcw_ros.core') -> argparse.ArgumentParser:
+    """The argument parser (defaults: the paper's grid, SPEC.md section 7)."""
+    parser = argparse.ArgumentParser(
+        prog=prog,
+        description='Replay car-to-cyclist cases with a forward collision warning over a '
+                    'parameter grid and write outcomes.csv and summary.csv.')
+    parser.add_argument('--cases', required=True, metavar='FILE',
+                        help='fcw-case/1 file (.jsonl or .jsonl.gz)')
+    parser.add_argument('--out', required=True, metavar='DIR', help='output directory')
+    parser.add_argument('--fov', nargs='+', type=_float, default=list(PAPER_GRID.fovs_deg),
+                        metavar='DEG', help='sensor half-angles in degrees '
+                        '(default: %(default)s)')
+    parser.add_argument('--trigger', nargs='+', type=_float,
+                        default=list(PAPER_GRID.triggers_s), metavar='S',
+                        help='FCW trigger TTCs in s (default: %(default)s)')
+    parser.add_argument('--reaction', nargs='+', type=_float,
+                        default=list(PAPER_GRID.reactions_s), metavar='S',
+                        help='driver reaction times in s (default: %(default)s)')
+    parser.add_argument('--range', type=_float, default=PAPER_GRID.range_m, metavar='M',
+                        dest='range_m', help='sensor range in m (default: %(default)s)')
+    parser.add_argument('--decel-g', type=_float, default=PAPER_GRID.decel_mps2 / G,
+                        metavar='G', help='braking deceleration in g (default: 0.8)')
+    parser.add_argument('--visibility', choices=('centre', 'any_point'), default='centre',
+                        help='cyclist centre only, or centre and box corners '
+                        '(default: %(default)s)')
+    parser.add_argument('--mount-x', type=_float, default=0.0, metavar='M',
+                        help='sensor offset forward of the car centre in m (default: 0)')
+    parser.add_argument('--mount-y', type=_float, default=0.0, metavar='M',
+                        help='sensor offset left of the car centre in m (default: 0)')
+    parser.add_argument('--workers', type=_workers, default=1, metavar='N',
+                        help='processes (default: 1)')
+    parser.add_argument('--resume', action='store_true',
+                        help='keep the complete cases of an existing DIR/outcomes.csv and '
+                        'evaluate only the others')
+    parser.add_argument('--strict', action='store_true',
+                        help='exit with status 1 if any case was rejected')
+    parser.add_argument('--quiet', action='store_true', help='no progress on stderr')
+    return parser
+
+
+def grid_from_args(args: argparse.Namespace) -> ParamGrid:
+    """The validated grid of parsed arguments.
+
+    :raises ParameterError: naming the bad parameter
+    """
+    return ParamGrid(fovs_deg=tuple(args.fov), triggers_s=tuple(args.trigger),
+                     reactions_s=tuple(args.reaction), range_m=args.range_m,
+                     mount_x=args.mount_x, mount_y=args.mount_y, visibility=args.visibility,
+                     decel_mps2=args.decel_g * G).validate()
+
+
+_OPTION_OF = {'fovs_deg': '--fov', 'triggers_s': '--trigger', 'reactions_s': '--reaction',
+              'range_m': '--range', 'decel_mps2': '--decel-g', 'mount_x': '--mount-x',
+              'mount_y': '--mount-y', 'visibility': '--visibility'}
+
+
+def _option_message(error: ParameterError) -> str:
+    base = error.name.split('[')[0]
+    option = _OPTION_OF.get(base)
+    prefix = f'argument {option}: ' if option else ''
+    return f'{prefix}{error}'
+
+
+def _report_errors(errors: Sequence[FcwError], out: Path, stream: TextIO) -> None:
+    for error in errors[:_MAX_ERRORS_SHOWN]:
+        stream.write(f'skipped: {error_record(error)}\n')
+    if len(errors) > _MAX_ERRORS_SHOWN:
+        stream.write(f'... and {len(errors) - _MAX_ERRORS_SHOWN} more\n')
+    if errors:
+        stream.write(f'{len(errors)} case line(s) rejected; listed in {out / ERRORS_FILE}\n')
+
+
+def main(argv: Sequence[str] | None = None, *, classify: Classifier | None = None,
+         stdout: TextIO | None = None, stderr: TextIO | None = None) -> int:
+    """Entry point of ``python -m fcw_ros.core``.
+
+    :param argv: arguments (default: ``sys.argv[1:]``)
+    :param classify: labels UNKNOWN cases; None keeps them UNKNOWN (hook for the
+        trajectory classifier)
+    :param stdout: stream for the table (default: ``sys.stdout``)
+    :param stderr: stream for progress and errors (default: ``sys.stderr``)
+    :returns: exit status
+    """
+    out_stream = stdout or sys.stdout
+    err_stream = stderr or sys.stderr
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    try:
+        grid = grid_from_args(args)
+    except ParameterError as exc:
+        parser.error(_option_message(exc))  # exits with status 2
+    out = Path(args.out)
+
+    def progress(done: int, total: int) -> None:
+        if not args.quiet:
+            err_stream.write(f'evaluated {done}/{total} cases\n')
+            err_stream.flush()
+
+    try:
+        result = run_core(args.cases, out, grid, workers=args.workers, classify=classify,
+                          resume=args.resume, progress=progress)
+    except KeyboardInterrupt:
+        err_stream.write(f'interrupted: the rows written so far are in {out / OUTCOMES_FILE}; '
+                         'run again with --resume to continue\n')
+        return 130
+    except FormatError as exc:
+        err_stream.write(f'{parser.prog}: error: {exc}\n')
+        return 1
+    _report_errors(result.errors, out, err_stream)
+    if result.n_cases == 0:
+        err_stream.write(f'{parser.prog}: error: no valid case in {args.cases}\n')
+        return 1
+    if result.n_resumed and not args.quiet:
+        err_stream.write(f'resumed: {result.n_resumed} case(s) kept from the earlier run\n')
+    out_stream.write(format_table1(result.summary))
+    out_stream.write(f'\n{result.n_cases} case(s) x {len(grid)} combination(s) = '
+                     f'{len(result.records)} simulations; results in {out}\n')
+    if args.strict and result.errors:
+        return 1
+    return 0
