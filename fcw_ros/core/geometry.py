@@ -20,12 +20,17 @@ __all__ = [
     'box_corners',
     'boxes_intersect',
     'circumradius',
+    'CONTACT_TOL_M',
     'prepared_polygons',
     'segments_blocked',
 ]
 
 FloatArray = NDArray[np.float64]
 BoolArray = NDArray[np.bool_]
+
+#: Gap (m) up to which two boxes count as touching: far below any physical scale, far
+#: above the rounding of coordinates of tens of metres (~1e-14 m).
+CONTACT_TOL_M = 1e-9
 
 
 def wrap_angle(angle: ArrayLike) -> FloatArray:
@@ -84,11 +89,13 @@ def circumradius(length: float, width: float) -> float:
 def boxes_intersect(ax: FloatArray, ay: FloatArray, a_cos: FloatArray, a_sin: FloatArray,
                     a_length: float, a_width: float,
                     bx: FloatArray, by: FloatArray, b_cos: FloatArray, b_sin: FloatArray,
-                    b_length: float, b_width: float) -> BoolArray:
+                    b_length: float, b_width: float, tol: float = CONTACT_TOL_M) -> BoolArray:
     """Separating-axis test of oriented boxes, element by element; touching counts.
 
     Two rectangles are disjoint iff one of the four edge normals separates their
-    projections. Boxes are closed sets, so equal projection bounds do not separate.
+    projections. Boxes are closed sets, so equal projection bounds do not separate, and
+    a gap of at most ``tol`` counts as touching: boxes that touch exactly (as at the
+    first contact of a case) are then not at the mercy of rounding in the last bit.
     Headings are given by their cosine and sine (computed once by the caller).
 
     :param ax: centre x of the first boxes (m)
@@ -103,8 +110,9 @@ def boxes_intersect(ax: FloatArray, ay: FloatArray, a_cos: FloatArray, a_sin: Fl
     :param b_sin: sine of the yaw of the second boxes
     :param b_length: length of the second box (m)
     :param b_width: width of the second box (m)
+    :param tol: contact tolerance (m)
     """
-    a_hl, a_hw = 0.5 * a_length, 0.5 * a_width
+    a_hl, a_hw = 0.5 * a_length + tol, 0.5 * a_width + tol
     b_hl, b_hw = 0.5 * b_length, 0.5 * b_width
     ca, sa, cb, sb = a_cos, a_sin, b_cos, b_sin
     dx = bx - ax

@@ -20,6 +20,7 @@ import shapely
 
 from fcw_ros.core.case import Case, DT
 from fcw_ros.core.evaluate import OutcomeRecord
+from fcw_ros.core.geometry import CONTACT_TOL_M
 from fcw_ros.core.params import ParamGrid
 
 __all__ = ['reference_case', 'reference_sweep']
@@ -159,7 +160,7 @@ def _braking(scene: _Scene, brake_time: float, decel: float) -> tuple[str, float
         car = shapely.Polygon(_corners(*scene.car_pose(s), case.car.length, case.car.width))
         cyc = shapely.Polygon(_corners(*scene.cyclist_pose(t_j), case.cyclist.length,
                                        case.cyclist.width))
-        if car.intersects(cyc):
+        if shapely.dwithin(car, cyc, CONTACT_TOL_M):  # touching (within 1 nm) counts
             if speed < v_orig:
                 return 'mitigated', speed, v_orig
             return 'no_effect', v_orig, v_orig
