@@ -8,7 +8,9 @@ and writes into ``DIR``:
 - ``outcomes.csv`` and ``summary.csv`` (SPEC.md section 8);
 - ``errors.txt``: one line per rejected case (file:line, case id, field, reason), empty
   when every case was good;
-- ``table1.txt``: the Table-1-like text table, also printed on stdout.
+- ``table1.txt``: the Table-1-like text table, also printed on stdout;
+- ``run.json``: what was run (data source label, whether synthetic, case file, number of
+  cases, grid, versions, time, command), read by the report.
 
 Exit status: 0 on success (also when bad cases were skipped, unless ``--strict``), 1 when
 the case file cannot be read or holds no valid case (or, with ``--strict``, any bad case),
@@ -24,11 +26,19 @@ from __future__ import annotations
 import argparse
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
+from datetime import datetime, timezone
+import json
 import os
 from pathlib import Path
+import platform
+import shlex
 import sys
-from typing import TextIO
+from typing import Any, TextIO
 
+import numpy
+import shapely
+
+import fcw_ros
 from fcw_ros.core.case import Case, G
 from fcw_ros.core.errors import FcwError, FormatError, ParameterError
 from fcw_ros.core.evaluate import OutcomeRecord, run_sweep
@@ -36,10 +46,10 @@ from fcw_ros.core.params import PAPER_GRID, ParamGrid
 from fcw_ros.core.results import (completed_case_ids, format_table1, OutcomeWriter,
                                   read_outcomes_csv, summarize, SummaryRow,
                                   write_outcomes_csv, write_summary_csv)
-from fcw_ros.io.cases import error_record, load_cases
+from fcw_ros.io.cases import error_record, load_cases, LoadResult
 
 __all__ = ['Classifier', 'RunResult', 'apply_classifier', 'build_parser', 'grid_from_args',
-           'main', 'run_core']
+           'main', 'run_core', 'run_info']
 
 Classifier = Callable[[Case], str]
 """Maps a case to a scenario label (CN, CF, L, TL, TR, OTHER); used for UNKNOWN cases."""
@@ -48,6 +58,7 @@ OUTCOMES_FILE = 'outcomes.csv'
 SUMMARY_FILE = 'summary.csv'
 ERRORS_FILE = 'errors.txt'
 TABLE_FILE = 'table1.txt'
+RUN_FILE = 'run.json'
 CHUNK_CASES = 256
 _MAX_ERRORS_SHOWN = 20
 
@@ -103,46 +114,95 @@ def _resume_records(path: Path, cases: Sequence[Case], grid: ParamGrid) -> list[
     return [r for r in old if r.case_id in complete]
 
 
-def run_core(cases_path: str | os.PathLike[str], out_dir: str | os.PathLike[str],
+def run_info(loaded: LoadResult, cases: Sequence[Case], grid: ParamGrid, *,
+             source_label: str | None = None, command: str | None = None) -> dict[str, Any]:
+    """The ``run.json`` object of a run (keys as the report reads them).
+
+    The cases count as synthetic when every one has ``meta.synthetic`` true; the label
+    is then 'synthetic cases' (with the population named in ``meta.population``, if
+    any), else 'case file NAME'.
+
+    :param loaded: the loaded case file
+    :param cases: the cases evaluated
+    :param grid: the grid
+    :param source_label: overrides the data source label
+    :param command: the command line, if any
+    """
+    synthetic = bool(cases) and all(case.meta.get('synthetic') is True for case in cases)
+    if source_label is None:
+        if synthetic:
+            populations = sorted({str(case.meta['population']) for case in cases
+                                  if 'population' in case.meta})
+            source_label = 'synthetic cases' + (f' ({", ".join(populations)})'
+                                                if populations else '')
+        else:
+            source_label = f'case file {Path(loaded.source).name}' if loaded.source else \
+                'cases given in memory'
+    versions = {'fcw_ros': fcw_ros.__version__, 'python': platform.python_version(),
+                'numpy': numpy.__version__, 'shapely': shapely.__version__}
+    return {
+        'source': source_label,
+        'synthetic': synthetic,
+        'cases_file': loaded.source or None,
+        'n_cases': len(cases),
+        'n_rejected': len(loaded.errors),
+        'grid': {'fovs_deg': list(grid.fovs_deg), 'triggers_s': list(grid.triggers_s),
+                 'reactions_s': list(grid.reactions_s), 'range_m': grid.range_m,
+                 'decel_mps2': grid.decel_mps2, 'visibility': grid.visibility,
+                 'mount_x': grid.mount_x, 'mount_y': grid.mount_y},
+        'versions': {k: v for k, v in versions.items() if v is not None},
+        'created': datetime.now(timezone.utc).isoformat(timespec='seconds'),
+        'command': command,
+        'engine': 'core',
+    }
+
+
+def run_core(cases: str | os.PathLike[str] | LoadResult, out_dir: str | os.PathLike[str],
              grid: ParamGrid = PAPER_GRID, *, workers: int = 1,
              classify: Classifier | None = None, resume: bool = False,
-             progress: Callable[[int, int], None] | None = None) -> RunResult:
-    """Load a case file, evaluate it over ``grid`` and write the result files into ``out_dir``.
+             progress: Callable[[int, int], None] | None = None,
+             source_label: str | None = None, command: str | None = None) -> RunResult:
+    """Evaluate a case file over ``grid`` and write the result files into ``out_dir``.
 
     Outcomes are written chunk by chunk as they are computed (and flushed), so an
     interrupted run keeps what it finished; with ``resume`` the complete cases of an
     existing ``outcomes.csv`` are kept and only the others are evaluated.
 
-    :param cases_path: ``fcw-case/1`` file (``.jsonl`` or ``.jsonl.gz``)
+    :param cases: ``fcw-case/1`` file (``.jsonl`` or ``.jsonl.gz``), or cases already
+        loaded (a :class:`~fcw_ros.io.cases.LoadResult`, e.g. from an importer)
     :param out_dir: output directory (created)
     :param grid: parameter grid
     :param workers: processes for the evaluation
     :param classify: labels UNKNOWN cases (see :func:`apply_classifier`)
     :param resume: continue an interrupted run in ``out_dir``
     :param progress: called as ``progress(cases_done, cases_total)``
+    :param source_label: data source label for ``run.json`` (see :func:`run_info`)
+    :param command: command line recorded in ``run.json``
     :raises FormatError: the case file cannot be read, or ``resume`` finds a foreign file
     :raises ParameterError: the grid is invalid
     """
     grid.validate()
     out = Path(out_dir)
+    loaded = cases if isinstance(cases, LoadResult) else load_cases(cases)
     out.mkdir(parents=True, exist_ok=True)
-    loaded = load_cases(cases_path)
     result = RunResult(n_cases=len(loaded.cases), errors=list(loaded.errors))
     with open(out / ERRORS_FILE, 'w', encoding='utf-8') as handle:
         for error in loaded.errors:
             handle.write(f'{error_record(error)}\n')
-    cases = apply_classifier(loaded.cases, classify)
+    case_list = apply_classifier(loaded.cases, classify)
+    info = run_info(loaded, case_list, grid, source_label=source_label, command=command)
+    (out / RUN_FILE).write_text(json.dumps(info, indent=2) + '\n', encoding='utf-8')
     outcomes_path = out / OUTCOMES_FILE
-    kept = _resume_records(outcomes_path, cases, grid) if resume else []
+    kept = _resume_records(outcomes_path, case_list, grid) if resume else []
     if resume:
         # Rewrite the file with the complete cases only: no half case, no cut line.
         write_outcomes_csv(outcomes_path, kept)
     done_ids = {r.case_id for r in kept}
-    todo = [case for case in cases if case.case_id not in done_ids]
-    result.n_resumed = len(cases) - len(todo)
+    todo = [case for case in case_list if case.case_id not in done_ids]
+    result.n_resumed = len(case_list) - len(todo)
     records = list(kept)
     with OutcomeWriter(outcomes_path, append=resume) as writer:
-        total = len(cases)
+        total = len(case_list)
         for start in range(0, len(todo), CHUNK_CASES):
             chunk = run_sweep(todo[start:start + CHUNK_CASES], grid, workers=workers)
             writer.write(chunk)
@@ -212,6 +272,9 @@ def build_parser(prog: str = 'python -m fcw_ros.core') -> argparse.ArgumentParse
                         'evaluate only the others')
     parser.add_argument('--strict', action='store_true',
                         help='exit with status 1 if any case was rejected')
+    parser.add_argument('--source', metavar='LABEL', dest='source_label',
+                        help='data source label written to DIR/run.json (default: from the '
+                        'case file name, or "synthetic cases" when every case says so)')
     parser.add_argument('--quiet', action='store_true', help='no progress on stderr')
     return parser
 
@@ -276,7 +339,10 @@ def main(argv: Sequence[str] | None = None, *, classify: Classifier | None = Non
 
     try:
         result = run_core(args.cases, out, grid, workers=args.workers, classify=classify,
-                          resume=args.resume, progress=progress)
+                          resume=args.resume, progress=progress,
+                          source_label=args.source_label,
+                          command=shlex.join(['python', '-m', 'fcw_ros.core',
+                                              *(sys.argv[1:] if argv is None else argv)]))
     except KeyboardInterrupt:
         err_stream.write(f'interrupted: the rows written so far are in {out / OUTCOMES_FILE}; '
                          'run again with --resume to continue\n')

@@ -106,6 +106,38 @@ def test_run_writes_tables_and_reports_bad_cases(case_file: Path, tmp_path: Path
     assert 'Best combination per group' in stdout
     assert (out / 'table1.txt').read_text() in stdout
     assert '16 simulations' in stdout
+    # SPEC 8: reason empty exactly for avoided and mitigated; no times without a warning
+    assert all((r.reason == '') == (r.outcome != 'no_effect') for r in records)
+    assert all(r.brake_time_s is None for r in records if r.warning_time_s is None)
+
+
+def test_run_json(case_file: Path, tmp_path: Path) -> None:
+    out = tmp_path / 'o'
+    assert _run(['--cases', str(case_file), '--out', str(out), *SMALL_ARGS])[0] == 0
+    info = json.loads((out / 'run.json').read_text())
+    assert info['source'] == 'case file cases.jsonl' and info['synthetic'] is False
+    assert (info['cases_file'], info['n_cases'], info['n_rejected']) == (str(case_file), 4, 2)
+    assert info['grid']['fovs_deg'] == [30.0, 70.0] and info['grid']['reactions_s'] == [0.6, 1.2]
+    assert info['grid']['decel_mps2'] == pytest.approx(0.8 * 9.81)
+    assert info['command'].startswith('python -m fcw_ros.core --cases ')
+    assert set(info['versions']) >= {'fcw_ros', 'numpy', 'shapely', 'python'}
+    assert _run(['--cases', str(case_file), '--out', str(out), '--source', 'GIDAS sample',
+                 *SMALL_ARGS])[0] == 0
+    assert json.loads((out / 'run.json').read_text())['source'] == 'GIDAS sample'
+
+
+def test_synthetic_cases_are_labelled_synthetic(tmp_path: Path) -> None:
+    lines = []
+    for i in range(2):
+        raw = longitudinal(f'SYN-L-{i}', 10.0 + i)
+        raw['meta'] = {'synthetic': True, 'population': 'paper', 'seed': 1}
+        lines.append(json.dumps(raw))
+    path = tmp_path / 'syn.jsonl'
+    path.write_text('\n'.join(lines) + '\n')
+    result = cli.run_core(load_cases(path), tmp_path / 'o', _small_grid())
+    assert result.n_cases == 2 and len(result.records) == 8
+    info = json.loads((tmp_path / 'o' / 'run.json').read_text())
+    assert (info['source'], info['synthetic']) == ('synthetic cases (paper)', True)
 
 
 def test_default_grid_is_the_papers(tmp_path: Path) -> None:

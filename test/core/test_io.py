@@ -9,6 +9,7 @@ import json
 from pathlib import Path
 from typing import Any
 
+from hypothesis import given, settings, strategies as st
 import numpy as np
 import pytest
 
@@ -268,3 +269,19 @@ def test_meta_that_is_not_json_names_the_case(tmp_path: Path) -> None:
     assert info.value.field == 'meta'
     assert not (tmp_path / 'm.jsonl').exists()
     assert list(tmp_path.iterdir()) == []
+
+
+@settings(max_examples=25, deadline=None)
+@given(values=st.lists(st.floats(min_value=-1e6, max_value=1e6, allow_nan=False),
+                       min_size=11, max_size=11),
+       weight=st.floats(min_value=1e-12, max_value=1e12))
+def test_any_finite_floats_round_trip(tmp_path_factory: pytest.TempPathFactory,
+                                      values: list[float], weight: float) -> None:
+    raw = raw_case('HYP', n=11)
+    raw['weight'] = weight
+    raw['car']['track']['x'] = values
+    raw['cyclist']['track']['yaw'] = values[::-1]
+    case = case_from_dict(raw)
+    path = tmp_path_factory.mktemp('hyp') / 'h.jsonl.gz'
+    write_cases(path, [case])
+    assert_same_case(case, load_cases(path).cases[0])

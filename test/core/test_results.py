@@ -17,6 +17,7 @@ import sys
 import time
 from typing import Any
 
+from hypothesis import given, settings, strategies as st
 import pytest
 
 from fcw_ros.core.errors import CaseError, FormatError
@@ -374,3 +375,23 @@ def test_table1_text() -> None:
 def test_table1_without_the_reference_pair() -> None:
     text = format_table1([_row('ALL', (30.0, 1.7, 0.6), 0.1, 0.2)])
     assert 'DR 0.9' not in text and 'ALL' in text
+
+
+_FINITE = st.floats(allow_nan=False, allow_infinity=False)
+
+
+@settings(max_examples=60, deadline=None)
+@given(weight=st.floats(min_value=1e-300, max_value=1e300), times=st.tuples(
+    st.none() | _FINITE, st.none() | _FINITE), speeds=st.tuples(_FINITE, _FINITE, _FINITE),
+    case_id=st.text(min_size=1, max_size=12).filter(lambda s: '\r' not in s and s.strip()))
+def test_any_float_and_id_round_trip(tmp_path_factory: pytest.TempPathFactory, weight: float,
+                                     times: tuple[float | None, float | None],
+                                     speeds: tuple[float, float, float], case_id: str) -> None:
+    record = OutcomeRecord(case_id=case_id, scenario='TR', weight=weight, fov_deg=50.0,
+                           trigger_ttc_s=2.3, reaction_s=1.2, outcome='mitigated', reason='',
+                           warning_time_s=times[0], brake_time_s=times[1],
+                           original_impact_speed_mps=speeds[0], impact_speed_mps=speeds[1],
+                           speed_reduction_mps=speeds[2])
+    path = tmp_path_factory.mktemp('rt') / 'o.csv'
+    write_outcomes_csv(path, [record, record])
+    assert read_outcomes_csv(path) == [record, record]
