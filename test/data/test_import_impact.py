@@ -26,9 +26,11 @@ def shapely_boxes(x, y, yaw, length, width):
 
 def assert_first_contact_at_zero(case):
     car, cyc = case.car, case.cyclist
-    hits = shapely.intersects(
+    gaps = shapely.distance(
         shapely_boxes(car.track.x, car.track.y, car.track.yaw, car.length, car.width),
         shapely_boxes(cyc.track.x, cyc.track.y, cyc.track.yaw, cyc.length, cyc.width))
+    # touching at t = 0 (to the 1 nm contact tolerance of the core's box test), apart before
+    hits = gaps <= 1e-6
     assert case.t[-1] == 0.0
     assert hits[-1], 'the boxes must touch at t = 0'
     assert not hits[:-1].any(), f'boxes touch before t = 0 at t = {case.t[np.argmax(hits)]}'

@@ -47,9 +47,11 @@ def shapely_boxes(x, y, yaw, length, width):
 
 def assert_first_contact_at_zero(case):
     car, cyc = case.car, case.cyclist
-    hits = shapely.intersects(
+    gaps = shapely.distance(
         shapely_boxes(car.track.x, car.track.y, car.track.yaw, car.length, car.width),
         shapely_boxes(cyc.track.x, cyc.track.y, cyc.track.yaw, cyc.length, cyc.width))
+    # touching at t = 0 (to the 1 nm contact tolerance of the core's box test), apart before
+    hits = gaps <= 1e-6
     assert case.t[-1] == 0.0 and hits[-1] and not hits[:-1].any()
 
 
