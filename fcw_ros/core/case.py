@@ -137,7 +137,10 @@ def _real(case_id: str, name: str, value: Any, *, source: str | None) -> float:
     if isinstance(value, bool) or not isinstance(value, (int, float)):
         raise CaseError(case_id, name, f'expected a number, got {type(value).__name__}',
                         source=source)
-    number = float(value)
+    try:
+        number = float(value)
+    except OverflowError:  # an integer beyond the float range
+        number = math.inf
     if not math.isfinite(number):
         raise CaseError(case_id, name, f'must be finite, got {number}', source=source)
     return number
@@ -149,7 +152,7 @@ def _array(case_id: str, name: str, value: Any, *, source: str | None) -> FloatA
     elif isinstance(value, Sequence) and not isinstance(value, (str, bytes)):
         try:
             arr = np.asarray(value, dtype=np.float64)
-        except (TypeError, ValueError) as exc:
+        except (TypeError, ValueError, OverflowError) as exc:
             raise CaseError(case_id, name, f'expected an array of numbers ({exc})',
                             source=source) from None
     else:
@@ -266,7 +269,7 @@ def parse_occluder(case_id: str, index: int, raw: Any, *, source: str | None = N
     poly_raw = raw.get('polygon')
     try:
         poly = np.asarray(poly_raw, dtype=np.float64)
-    except (TypeError, ValueError):
+    except (TypeError, ValueError, OverflowError):
         raise CaseError(case_id, f'{name}.polygon', 'expected a list of [x, y] points',
                         source=source) from None
     if poly.ndim != 2 or poly.shape[1] != 2:
