@@ -218,6 +218,11 @@ def _parse_line(path: str, line_no: int, raw_line: bytes, seen: dict[str, int]
         case = case_from_dict(raw, source=source)
     except CaseError as exc:
         return exc
+    except (TypeError, ValueError, ArithmeticError, RecursionError) as exc:
+        # Not foreseen by the validation: still one bad line, never the whole file.
+        case_id = raw.get('case_id') if isinstance(raw, dict) else None
+        return CaseError(case_id if isinstance(case_id, str) and case_id else '?', '(case)',
+                         f'cannot be read ({type(exc).__name__}: {exc})', source=source)
     first = seen.get(case.case_id)
     if first is not None:
         return CaseError(case.case_id, 'case_id', f'duplicate case id (first on line {first})',

@@ -172,6 +172,27 @@ def test_non_utf8_line(tmp_path: Path) -> None:
     assert isinstance(error, FormatError) and error.line == 2 and 'UTF-8' in error.reason
 
 
+def test_unforeseen_exception_is_one_bad_line(tmp_path: Path,
+                                              monkeypatch: pytest.MonkeyPatch) -> None:
+    import fcw_ros.io.cases as cases_module
+    real = cases_module.case_from_dict
+
+    def fragile(raw: Any, *, source: str | None = None) -> Case:
+        if raw['case_id'] == 'ODD':
+            raise ZeroDivisionError('division by zero')
+        return real(raw, source=source)
+
+    monkeypatch.setattr(cases_module, 'case_from_dict', fragile)
+    path = _write_lines(tmp_path / 'odd.jsonl', [json.dumps(raw_case('ODD')),
+                                                 json.dumps(raw_case('FINE'))])
+    result = load_cases(path)
+    assert [c.case_id for c in result.cases] == ['FINE']
+    (error,) = result.errors
+    assert isinstance(error, CaseError)
+    assert (error.case_id, error.field, error.source) == ('ODD', '(case)', f'{path}:1')
+    assert 'ZeroDivisionError' in error.reason
+
+
 def test_json_nan_token_is_a_validation_error(tmp_path: Path) -> None:
     raw = raw_case('NAN')
     raw['car']['track']['y'][3] = float('nan')

@@ -244,6 +244,20 @@ def test_bad_weight(weight: Any, match: str) -> None:
     _rejects(_set(raw_case(), 'weight', weight), 'weight', match)
 
 
+@pytest.mark.parametrize('path,field', [('weight', 'weight'), ('car.length', 'car.length'),
+                                        ('original_brake_time', 'original_brake_time')])
+def test_integer_beyond_float_range(path: str, field: str) -> None:
+    _rejects(_set(raw_case(), path, 10 ** 400), field, 'finite')
+
+
+def test_integer_beyond_float_range_in_arrays() -> None:
+    raw = raw_case()
+    raw['car']['track']['x'][3] = 10 ** 400
+    _rejects(raw, 'car.track.x', 'array of numbers')
+    raw = _set(raw_case(), 'occluders.0.polygon', [[0, 0], [10 ** 400, 0], [1, 1]])
+    _rejects(raw, 'occluders[0].polygon', 'points')
+
+
 def test_bad_original_brake_time() -> None:
     _rejects(_set(raw_case(), 'original_brake_time', 'early'), 'original_brake_time',
              'expected a number')
