@@ -24,8 +24,8 @@ import numpy as np
 from fcw_ros.core.case import CYCLIST_LENGTH, CYCLIST_WIDTH, SCENARIO_LABELS
 from fcw_ros.core.errors import CaseError, FcwError, FormatError
 from fcw_ros.io.cases import CaseFormatError, LoadResult
-from fcw_ros.io.impact import ALIGN_MODES, AlignMode, assemble_case, RawTrack, \
-    speed_from_positions
+from fcw_ros.io.impact import (ALIGN_MODES, AlignMode, assemble_case, RawTrack,
+                               speed_from_positions)
 
 __all__ = [
     'CASES_COLUMNS',
@@ -72,13 +72,15 @@ class Table:
     :param path: the file
     :param columns: canonical names of the columns present
     :param rows: the data rows (blank lines skipped)
-    :param errors: rows that could not be split into the header's cells
+    :param errors: one error per row that could not be split into the header's cells
+    :param bad_rows: those rows, with the cells they have (to tell whose row it was)
     """
 
     path: str
     columns: tuple[str, ...]
     rows: list[Row] = field(default_factory=list)
     errors: list[FcwError] = field(default_factory=list)
+    bad_rows: list[Row] = field(default_factory=list)
 
 
 def _sniff_delimiter(header: str) -> str:
@@ -146,11 +148,13 @@ def read_table(path: PathLike, *, required: Sequence[str], optional: Sequence[st
         line = reader.line_num
         if not any(cell.strip() for cell in cells):
             continue
+        row = Row(line, {c: cells[i] for c, i in index.items() if i < len(cells)})
         if len(cells) != width:
             table.errors.append(FormatError(
                 name, f'{len(cells)} cells where the header has {width}', line=line))
+            table.bad_rows.append(row)
             continue
-        table.rows.append(Row(line, {c: cells[i] for c, i in index.items()}))
+        table.rows.append(row)
     return table
 
 
@@ -227,8 +231,8 @@ def _read_cases_table(path: PathLike, errors: ErrorSink, delimiter: str | None
     table = read_table(path, required=CASES_REQUIRED,
                        optional=[c for c in CASES_COLUMNS if c not in CASES_REQUIRED],
                        delimiter=delimiter)
-    for error in table.errors:
-        errors.add(error)
+    for error, bad_row in zip(table.errors, table.bad_rows):
+        errors.add(error, bad_row.get('case_id') or None)
     cases: dict[str, _CaseRow] = {}
     for row in table.rows:
         case_id = row.get('case_id')
@@ -269,8 +273,8 @@ def _read_samples_table(path: PathLike, errors: ErrorSink, delimiter: str | None
                         ) -> tuple[str, bool, dict[tuple[str, str], _Samples]]:
     table = read_table(path, required=SAMPLES_REQUIRED, optional=('speed',),
                        delimiter=delimiter)
-    for error in table.errors:
-        errors.add(error)
+    for error, bad_row in zip(table.errors, table.bad_rows):
+        errors.add(error, bad_row.get('case_id') or None)
     has_speed = 'speed' in table.columns
     samples: dict[tuple[str, str], _Samples] = {}
     for row in table.rows:
@@ -320,7 +324,8 @@ def read_occluder_rows(path: PathLike, errors: list[FcwError] | None = None, *,
     required = OCCLUDERS_REQUIRED if case_column else OCCLUDERS_REQUIRED[1:]
     table = read_table(path, required=required, optional=('kind',), delimiter=delimiter)
     sink.extend(table.errors)
-    bad: set[str] = set()
+    bad_rows = {r.get('case_id') if case_column else '' for r in table.bad_rows}
+    bad: set[str] = bad_rows - {''} if case_column else bad_rows
     polygons: dict[str, dict[str, dict[str, Any]]] = {}
     for row in table.rows:
         case_id = row.get('case_id') if case_column else ''

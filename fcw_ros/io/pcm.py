@@ -29,7 +29,7 @@ import shapely
 from fcw_ros.core.case import SCENARIO_LABELS
 from fcw_ros.core.errors import CaseError, FormatError
 from fcw_ros.io.cases import CaseFormatError, LoadResult
-from fcw_ros.io.csv_import import ErrorSink, parse_number, read_table, Row
+from fcw_ros.io.csv_import import ErrorSink, parse_number, read_table, Row, Table
 from fcw_ros.io.impact import ALIGN_MODES, AlignMode, assemble_case, RawTrack
 
 __all__ = [
@@ -112,14 +112,21 @@ def _resolve_tables(source: PathLike | Sequence[PathLike] | Mapping[str, PathLik
     return found
 
 
-def _case_id(row: Row, path: str, errors: ErrorSink, prefix: str) -> str | None:
+def _case_id(row: Row, path: str, errors: ErrorSink | None, prefix: str) -> str | None:
     raw = row.get('FALL')
     if not raw:
-        errors.add(CaseFormatError(path, 'empty case number', line=row.line, field='FALL'))
+        if errors is not None:
+            errors.add(CaseFormatError(path, 'empty case number', line=row.line, field='FALL'))
         return None
     if raw.endswith('.0') and raw[:-2].isdigit():
         raw = raw[:-2]  # spreadsheets like to write case numbers as floats
     return f'{prefix}{raw}'
+
+
+def _add_table_errors(table: Table, errors: ErrorSink, prefix: str) -> None:
+    """Rows that do not fit the header rule out their case."""
+    for error, row in zip(table.errors, table.bad_rows):
+        errors.add(error, _case_id(row, table.path, None, prefix))
 
 
 def _integer(row: Row, column: str, path: str, case_id: str, decimal: str) -> int:
@@ -145,8 +152,7 @@ def _read_participants(path: str, errors: ErrorSink, prefix: str, decimal: str,
                        delimiter: str | None) -> dict[str, dict[str, _Participant]]:
     table = read_table(path, required=('FALL', 'BETNR', 'TYPEPCM', 'LENGTH', 'WIDTH'),
                        optional=('CGFRONT',), aliases=_ALIASES, delimiter=delimiter)
-    for error in table.errors:
-        errors.add(error)
+    _add_table_errors(table, errors, prefix)
     out: dict[str, dict[str, _Participant]] = {}
     for row in table.rows:
         case_id = _case_id(row, path, errors, prefix)
@@ -181,8 +187,7 @@ def _read_dynamics(path: str, errors: ErrorSink, prefix: str, decimal: str,
     columns = ('STEP', 'XPOS', 'YPOS', 'VX', 'VY', 'PSI')
     table = read_table(path, required=('FALL', 'BETNR', *columns), aliases=_ALIASES,
                        delimiter=delimiter)
-    for error in table.errors:
-        errors.add(error)
+    _add_table_errors(table, errors, prefix)
     out: dict[tuple[str, str], _Dynamics] = {}
     for row in table.rows:
         case_id = _case_id(row, path, errors, prefix)
@@ -224,8 +229,7 @@ def _read_view_objects(path: str, errors: ErrorSink, prefix: str, decimal: str,
                        ) -> dict[str, list[dict[str, Any]]]:
     table = read_table(path, required=('FALL', 'LINENO', 'POINTNO', 'X', 'Y'),
                        optional=('Z',), aliases=_ALIASES, delimiter=delimiter)
-    for error in table.errors:
-        errors.add(error)
+    _add_table_errors(table, errors, prefix)
     lines: dict[str, dict[int, dict[int, tuple[float, float]]]] = {}
     first_line: dict[tuple[str, int], int] = {}
     for row in table.rows:
@@ -268,8 +272,7 @@ def _read_case_info(path: str, errors: ErrorSink, prefix: str, decimal: str,
                     delimiter: str | None) -> dict[str, _Info]:
     table = read_table(path, required=('FALL',), optional=('SCENARIO', 'WEIGHT', 'BRAKE_STEP'),
                        aliases=_ALIASES, delimiter=delimiter)
-    for error in table.errors:
-        errors.add(error)
+    _add_table_errors(table, errors, prefix)
     out: dict[str, _Info] = {}
     for row in table.rows:
         case_id = _case_id(row, path, errors, prefix)

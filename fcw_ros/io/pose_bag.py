@@ -16,10 +16,10 @@ Bags are read with rosbags (``AnyReader``, typestore ``ROS2_JAZZY``); no ROS ins
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
-import csv
 import json
 import math
 import os
+import re
 from pathlib import Path
 from typing import Any, Literal
 
@@ -30,8 +30,8 @@ from fcw_ros.core.case import Case, CYCLIST_LENGTH, CYCLIST_WIDTH
 from fcw_ros.core.errors import CaseError, FcwError, FormatError
 from fcw_ros.io.cases import LoadResult
 from fcw_ros.io.csv_import import read_occluder_rows
-from fcw_ros.io.impact import ALIGN_MODES, AlignMode, assemble_case, RawTrack, \
-    speed_from_positions
+from fcw_ros.io.impact import (ALIGN_MODES, AlignMode, assemble_case, RawTrack,
+                               speed_from_positions)
 
 __all__ = [
     'CUSTOM_PREFIX',
@@ -144,11 +144,12 @@ def _side_file_occluders(path: PathLike, case_id: str, errors: list[FcwError]
             raise FormatError(name, 'expected a list of occluders or {"occluders": [...]}')
         return raw
     try:
-        with open(name, newline='', encoding='utf-8-sig') as handle:
-            header = next(csv.reader(handle), [])
+        with open(name, encoding='utf-8-sig') as handle:
+            header = handle.readline()
     except FileNotFoundError:
         raise FormatError(name, 'no such file') from None
-    has_case = any(h.strip().lower() == 'case_id' for h in header)
+    names = re.split(r'[,;\t]', header.lower().replace('"', ''))
+    has_case = 'case_id' in [n.strip() for n in names]
     by_case, _ = read_occluder_rows(name, errors, case_column=has_case)
     return by_case.get(case_id if has_case else '', [])
 
@@ -302,10 +303,14 @@ def load_pose_bag(path: PathLike, *, car_topic: str = DEFAULT_CAR_TOPIC,
                                 f'poses {", ".join(sorted(frame_ids))}', source=name)
         origin = min(s[0] for s in stamps.values() if s) if all(stamps.values()) else 0
         tracks = {}
+        lines = {}
         for role, topic in (('car', car_topic), ('cyclist', cyclist_topic)):
+            # in stamp order (receive order may differ); errors name the message number
+            order = sorted(range(len(stamps[topic])), key=lambda i: stamps[topic][i])
+            lines[role] = [i + 1 for i in order]
             # integer nanoseconds relative to the first stamp keep full precision
-            t = np.array([(s - origin) / _NS for s in stamps[topic]], dtype=np.float64)
-            xyz = np.array(poses[topic], dtype=np.float64).reshape(-1, 3)
+            t = np.array([(stamps[topic][i] - origin) / _NS for i in order], dtype=np.float64)
+            xyz = np.array([poses[topic][i] for i in order], dtype=np.float64).reshape(-1, 3)
             if t.shape[0] >= 2 and np.all(np.diff(t) > 0):
                 speed = speed_from_positions(t, xyz[:, 0], xyz[:, 1])
             else:
@@ -324,8 +329,7 @@ def load_pose_bag(path: PathLike, *, car_topic: str = DEFAULT_CAR_TOPIC,
             align=align, source=name,
             meta={'imported_from': 'pose_bag', 'car_topic': car_topic,
                   'cyclist_topic': cyclist_topic},
-            car_lines=list(range(1, len(tracks['car']) + 1)),
-            cyclist_lines=list(range(1, len(tracks['cyclist']) + 1)))
+            car_lines=lines['car'], cyclist_lines=lines['cyclist'])
     except CaseError as exc:
         result.errors.append(_with_topic(exc, name, car_topic, cyclist_topic))
         return result

@@ -235,3 +235,18 @@ def test_given_alignment_needs_the_contact_at_zero(tmp_path):
     # the example's clock starts at 0, so no track has pre-crash samples: both rejected
     assert result.cases == [] and len(result.errors) == 2
     assert all(e.field.endswith('track.t') for e in result.errors)
+
+
+def test_short_row_rules_out_its_case(tmp_path):
+    index = {}
+
+    def cut(lines):
+        index['i'] = line_of(lines, 'EX-CN-01,cyclist', 20)
+        lines[index['i']] = lines[index['i']].rsplit(',', 2)[0]
+        return lines
+    cases, samples, occluders = tables(tmp_path, samples=cut)
+    result = load_csv_cases(cases, samples, occluders)
+    assert [c.case_id for c in result.cases] == ['EX-L-01']
+    [error] = result.errors
+    assert (error.path, error.line) == (str(samples), index['i'] + 1)
+    assert 'cells where the header has 7' in error.reason

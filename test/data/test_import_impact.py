@@ -10,8 +10,8 @@ import shapely
 
 from fcw_ros.core.case import case_from_dict, DT
 from fcw_ros.core.errors import CaseError
-from fcw_ros.io.impact import assemble_case, first_contact_time, RawTrack, \
-    speed_from_positions
+from fcw_ros.io.impact import (assemble_case, first_contact_time, RawTrack,
+                               speed_from_positions)
 
 
 def shapely_boxes(x, y, yaw, length, width):

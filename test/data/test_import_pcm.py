@@ -221,3 +221,14 @@ def test_polyline_view_objects_become_walls():
     outer = shapely.box(23.0 - 0.15, -3.6 - 0.15, 27.5 + 0.15, -1.8 + 0.15)
     inner = shapely.box(23.0 + 0.15, -3.6 + 0.15, 27.5 - 0.15, -1.8 - 0.15)
     assert union.symmetric_difference(outer.difference(inner)).area < 1e-9
+
+
+def test_short_row_rules_out_its_case(tmp_path):
+    def cut(rows):
+        rows[30] = rows[30][:4]
+        return rows
+    copy_tables(tmp_path, {'dynamics': cut})
+    result = load_pcm_cases(tmp_path)
+    [error] = result.errors
+    assert (error.line, 'cells where the header has 8' in error.reason) == (31, True)
+    assert [c.case_id for c in result.cases] == ['100002']

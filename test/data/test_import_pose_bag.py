@@ -233,3 +233,31 @@ def test_example_bag_is_up_to_date(tmp_path):
     for name in ('EX-CN-01/EX-CN-01.mcap', 'EX-CN-01/metadata.yaml', 'occluders.json'):
         assert (tmp_path / name).read_bytes() == (EXAMPLE / name).read_bytes(), (
             f'{name} is stale: run python examples/make_examples.py')
+
+
+def test_stamps_out_of_receive_order_are_sorted(tmp_path, csv_cases):
+    from rosbags.rosbag2 import StoragePlugin, Writer
+    store = get_typestore(Stores.ROS2_JAZZY)
+    types = store.types
+    case = csv_cases['EX-L-01']
+    order = list(range(len(case.t)))
+    order[10], order[11] = order[11], order[10]  # two poses received swapped
+    with Writer(tmp_path / 'bag', version=9, storage_plugin=StoragePlugin.MCAP) as writer:
+        conns = {t: writer.add_connection(t, 'geometry_msgs/msg/PoseStamped', typestore=store)
+                 for t in ('/car/pose', '/cyclist/pose')}
+        for receive, k in enumerate(order):
+            stamp = 5 * 10**9 + k * 10**7
+            for topic, track in (('/car/pose', case.car.track),
+                                 ('/cyclist/pose', case.cyclist.track)):
+                msg = types['geometry_msgs/msg/PoseStamped'](
+                    types['std_msgs/msg/Header'](
+                        types['builtin_interfaces/msg/Time'](stamp // 10**9, stamp % 10**9),
+                        'map'),
+                    types['geometry_msgs/msg/Pose'](
+                        types['geometry_msgs/msg/Point'](track.x[k], track.y[k], 0.0),
+                        types['geometry_msgs/msg/Quaternion'](
+                            0.0, 0.0, np.sin(track.yaw[k] / 2), np.cos(track.yaw[k] / 2))))
+                writer.write(conns[topic], 5 * 10**9 + receive * 10**7,
+                             store.serialize_cdr(msg, 'geometry_msgs/msg/PoseStamped'))
+    [loaded] = load_pose_bag(tmp_path / 'bag', car_size=(4.6, 1.85)).cases
+    np.testing.assert_allclose(loaded.car.track.x, case.car.track.x, atol=1e-9)
