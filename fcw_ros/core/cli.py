@@ -183,7 +183,7 @@ def run_core(cases: str | os.PathLike[str] | LoadResult, out_dir: str | os.PathL
     """
     grid.validate()
     out = Path(out_dir)
-    loaded = cases if isinstance(cases, LoadResult) else load_cases(cases)
+    loaded = cases if isinstance(cases, LoadResult) else load_cases(cases, workers=workers)
     out.mkdir(parents=True, exist_ok=True)
     result = RunResult(n_cases=len(loaded.cases), errors=list(loaded.errors))
     with open(out / ERRORS_FILE, 'w', encoding='utf-8') as handle:

@@ -12,6 +12,7 @@ unreadable, empty, not gzip although it starts like gzip) raises.
 from __future__ import annotations
 
 from collections.abc import Iterable, Iterator
+from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass, field
 import gzip
 import json
@@ -155,6 +156,44 @@ def _open_binary(path: str) -> IO[bytes]:
         raise FormatError(path, f'cannot read ({exc.strerror or exc})') from None
 
 
+def _raw_lines(name: str) -> Iterator[tuple[int, bytes] | FormatError]:
+    """Non-blank lines of the file as (1-based line number, bytes); a corrupt gzip tail
+    ends the stream with a :class:`FormatError`."""
+    n_lines = 0
+    line_no = 0
+    with _open_binary(name) as handle:
+        lines = iter(handle)
+        while True:
+            try:
+                raw_line = next(lines)
+            except StopIteration:
+                break
+            except (EOFError, zlib.error, gzip.BadGzipFile, OSError) as exc:
+                if n_lines == 0:
+                    raise FormatError(name, f'corrupt or truncated gzip stream ({exc})') from None
+                yield _line_error(name, line_no + 1, f'corrupt or truncated gzip stream ({exc}); '
+                                  'the rest of the file is lost')
+                return
+            line_no += 1
+            if raw_line.strip():
+                n_lines += 1
+                yield line_no, raw_line
+    if n_lines == 0:
+        raise FormatError(name, 'empty file: no case lines')
+
+
+def _check_duplicate(item: Case | FcwError, line_no: int, path: str, seen: dict[str, int]
+                     ) -> Case | FcwError:
+    if not isinstance(item, Case):
+        return item
+    first = seen.get(item.case_id)
+    if first is not None:
+        return CaseError(item.case_id, 'case_id', f'duplicate case id (first on line {first})',
+                         source=f'{path}:{line_no}')
+    seen[item.case_id] = line_no
+    return item
+
+
 def iter_cases(path: str | os.PathLike[str], *, strict: bool = False
                ) -> Iterator[Case | FcwError]:
     """Stream a case file: yield each good :class:`Case` or, for a bad line, its error.
@@ -168,39 +207,18 @@ def iter_cases(path: str | os.PathLike[str], *, strict: bool = False
     """
     name = os.fspath(path)
     seen: dict[str, int] = {}
-    n_lines = 0
-    line_no = 0
-    with _open_binary(name) as handle:
-        lines = iter(handle)
-        while True:
-            try:
-                raw_line = next(lines)
-            except StopIteration:
-                break
-            except (EOFError, zlib.error, gzip.BadGzipFile, OSError) as exc:
-                if n_lines == 0:
-                    raise FormatError(name, f'corrupt or truncated gzip stream ({exc})') from None
-                error = _line_error(name, line_no + 1,
-                                    f'corrupt or truncated gzip stream ({exc}); '
-                                    'the rest of the file is lost')
-                if strict:
-                    raise error from None
-                yield error
-                return
-            line_no += 1
-            if not raw_line.strip():
-                continue
-            n_lines += 1
-            item = _parse_line(name, line_no, raw_line, seen)
-            if strict and isinstance(item, FcwError):
-                raise item
-            yield item
-    if n_lines == 0:
-        raise FormatError(name, 'empty file: no case lines')
+    for entry in _raw_lines(name):
+        if isinstance(entry, FcwError):
+            item: Case | FcwError = entry
+        else:
+            line_no, raw_line = entry
+            item = _check_duplicate(_parse_line(name, line_no, raw_line), line_no, name, seen)
+        if strict and isinstance(item, FcwError):
+            raise item
+        yield item
 
 
-def _parse_line(path: str, line_no: int, raw_line: bytes, seen: dict[str, int]
-                ) -> Case | FcwError:
+def _parse_line(path: str, line_no: int, raw_line: bytes) -> Case | FcwError:
     try:
         text = raw_line.decode('utf-8').strip()
     except UnicodeDecodeError as exc:
@@ -215,7 +233,7 @@ def _parse_line(path: str, line_no: int, raw_line: bytes, seen: dict[str, int]
                            case_id=_guess_case_id(text))
     source = f'{path}:{line_no}'
     try:
-        case = case_from_dict(raw, source=source)
+        return case_from_dict(raw, source=source)
     except CaseError as exc:
         return exc
     except (TypeError, ValueError, ArithmeticError, RecursionError) as exc:
@@ -223,29 +241,81 @@ def _parse_line(path: str, line_no: int, raw_line: bytes, seen: dict[str, int]
         case_id = raw.get('case_id') if isinstance(raw, dict) else None
         return CaseError(case_id if isinstance(case_id, str) and case_id else '?', '(case)',
                          f'cannot be read ({type(exc).__name__}: {exc})', source=source)
-    first = seen.get(case.case_id)
-    if first is not None:
-        return CaseError(case.case_id, 'case_id', f'duplicate case id (first on line {first})',
-                         source=source)
-    seen[case.case_id] = line_no
-    return case
 
 
-def load_cases(path: str | os.PathLike[str], *, strict: bool = False) -> LoadResult:
+# Errors with keyword-only constructor arguments do not survive pickling: a worker sends
+# them back as plain tuples.
+_Parsed = tuple[int, Any]
+
+
+def _error_to_tuple(error: FcwError) -> tuple[Any, ...]:
+    if isinstance(error, CaseError):
+        return ('case', error.case_id, error.field, error.reason, error.source)
+    if isinstance(error, CaseFormatError):
+        return ('line', error.path, error.reason, error.line, error.case_id)
+    return ('other', str(error))
+
+
+def _error_from_tuple(data: tuple[Any, ...]) -> FcwError:
+    if data[0] == 'case':
+        return CaseError(data[1], data[2], data[3], source=data[4])
+    if data[0] == 'line':
+        return CaseFormatError(data[1], data[2], line=data[3], case_id=data[4])
+    return FcwError(data[1])
+
+
+def _parse_chunk(payload: tuple[str, list[tuple[int, bytes]]]) -> list[_Parsed]:
+    path, chunk = payload
+    out: list[_Parsed] = []
+    for line_no, raw_line in chunk:
+        item = _parse_line(path, line_no, raw_line)
+        out.append((line_no, item if isinstance(item, Case) else _error_to_tuple(item)))
+    return out
+
+
+def _parse_parallel(name: str, entries: list[tuple[int, bytes]], workers: int
+                    ) -> list[tuple[int, Case | FcwError]]:
+    n_chunks = min(len(entries), workers * 4)
+    size = -(-len(entries) // n_chunks)
+    chunks = [(name, entries[i:i + size]) for i in range(0, len(entries), size)]
+    parsed: list[tuple[int, Case | FcwError]] = []
+    with ProcessPoolExecutor(workers) as pool:
+        for part in pool.map(_parse_chunk, chunks):
+            parsed.extend((line_no, item if isinstance(item, Case) else _error_from_tuple(item))
+                          for line_no, item in part)
+    return parsed
+
+
+def load_cases(path: str | os.PathLike[str], *, strict: bool = False, workers: int = 1
+               ) -> LoadResult:
     """Read a whole ``fcw-case/1`` file (``.jsonl`` or ``.jsonl.gz``).
 
     :param path: the case file
     :param strict: raise the first bad line instead of collecting it
+    :param workers: processes that parse lines (JSON decoding dominates the load time);
+        the result is the same whatever the number
     :returns: the good cases and one error per bad line (file, line, case id, field)
     :raises FormatError: the file is missing, unreadable or empty
     :raises FcwError: with ``strict``, the first bad line
     """
-    result = LoadResult(source=os.fspath(path))
-    for item in iter_cases(path, strict=strict):
-        if isinstance(item, Case):
-            result.cases.append(item)
+    name = os.fspath(path)
+    result = LoadResult(source=name)
+    if workers <= 1 or strict:
+        for item in iter_cases(name, strict=strict):
+            (result.cases if isinstance(item, Case) else result.errors).append(item)
+        return result
+    entries: list[tuple[int, bytes]] = []
+    tail: list[FcwError] = []
+    for entry in _raw_lines(name):
+        if isinstance(entry, FcwError):
+            tail.append(entry)
         else:
-            result.errors.append(item)
+            entries.append(entry)
+    seen: dict[str, int] = {}
+    for line_no, parsed in _parse_parallel(name, entries, workers):
+        item = _check_duplicate(parsed, line_no, name, seen)
+        (result.cases if isinstance(item, Case) else result.errors).append(item)
+    result.errors.extend(tail)
     return result
 
 

@@ -257,6 +257,37 @@ def test_strict_raises_the_first_bad_line(tmp_path: Path) -> None:
         'BAD', 'car.width', f'{path}:2')
 
 
+def _outcome_of(result: LoadResult) -> tuple[list[str], list[str]]:
+    return [c.case_id for c in result.cases], [str(e) for e in result.errors]
+
+
+def test_parallel_load_gives_the_same_result(tmp_path: Path) -> None:
+    bad = raw_case('BAD')
+    bad['cyclist']['track']['t'][7] = bad['cyclist']['track']['t'][6]
+    lines = [json.dumps(raw_case(f'P-{i}', seed=i)) for i in range(12)]
+    lines[3] = json.dumps(bad)
+    lines[5] = '{"case_id": "CUT", '
+    lines[9] = json.dumps(raw_case('P-1'))                  # duplicate of line 2
+    path = _write_lines(tmp_path / 'p.jsonl', lines)
+    sequential = load_cases(path)
+    parallel = load_cases(path, workers=2)
+    assert _outcome_of(parallel) == _outcome_of(sequential)
+    assert len(parallel.cases) == 9 and len(parallel.errors) == 3
+    assert [type(e) for e in parallel.errors] == [type(e) for e in sequential.errors]
+    assert [error_record(e) for e in parallel.errors] == [error_record(e)
+                                                          for e in sequential.errors]
+    for a, b in zip(sequential.cases, parallel.cases):
+        assert_same_case(a, b)
+
+
+def test_parallel_load_of_a_truncated_gzip(tmp_path: Path) -> None:
+    cases = [case_from_dict(raw_case(f'T-{i}', n=501, seed=i)) for i in range(40)]
+    path = tmp_path / 'cut.jsonl.gz'
+    write_cases(path, cases)
+    path.write_bytes(path.read_bytes()[:int(path.stat().st_size * 0.8)])
+    assert _outcome_of(load_cases(path, workers=2)) == _outcome_of(load_cases(path))
+
+
 def test_iter_cases_streams_in_file_order(tmp_path: Path) -> None:
     path = _write_lines(tmp_path / 'i.jsonl', [json.dumps(raw_case('A')), '[1, 2]',
                                                json.dumps(raw_case('B'))])
