@@ -130,3 +130,66 @@ def sweep_dir(tmp_path: Path) -> Path:
 def full_sweep_dir(tmp_path_factory: pytest.TempPathFactory) -> Path:
     """A sweep output directory with all five scenarios (shared: do not modify)."""
     return make_sweep_dir(tmp_path_factory.mktemp('sweep'))
+
+
+# -- known cases for the pictures and the bags ------------------------------------------------
+#: The crossing case: the car (4.4 m x 1.8 m) drives east on y = 0 at CAR_SPEED; the cyclist
+#: (1.9 m x 0.5 m, heading north) rides north on x = CYCLIST_X at CYCLIST_SPEED; the car's front
+#: touches the cyclist's side at t = 0, so car centre x(t) = CAR_X0 + CAR_SPEED * t and cyclist
+#: centre y(t) = CYCLIST_SPEED * t.
+CAR_SPEED = 10.0
+CYCLIST_SPEED = 4.0
+CYCLIST_X = 20.0
+CAR_X0 = CYCLIST_X - 0.25 - 2.2
+#: A parked car between the two at the right kerb (hides the cyclist around t = -2 s).
+PARKED_CAR = [[8.0, -5.5], [12.0, -5.5], [12.0, -3.5], [8.0, -3.5]]
+
+
+def crossing_case(case_id: str = 'T-CN-1', *, occluded: bool = False) -> object:
+    """The crossing case above, 4 s long, as a validated Case."""
+    from fcw_ros.core.case import case_from_dict
+
+    n = 400
+    t = [round((k - n) * 0.01, 2) for k in range(n + 1)]
+    car = {'length': 4.4, 'width': 1.8,
+           'track': {'t': t, 'x': [CAR_X0 + CAR_SPEED * v for v in t], 'y': [0.0] * len(t),
+                     'yaw': [0.0] * len(t), 'speed': [CAR_SPEED] * len(t)}}
+    cyclist = {'length': 1.9, 'width': 0.5,
+               'track': {'t': t, 'x': [CYCLIST_X] * len(t),
+                         'y': [CYCLIST_SPEED * v for v in t],
+                         'yaw': [1.5707963267948966] * len(t),
+                         'speed': [CYCLIST_SPEED] * len(t)}}
+    occluders = ([{'id': 'parked-1', 'kind': 'parked_car', 'polygon': PARKED_CAR}]
+                 if occluded else [])
+    return case_from_dict({'case_id': case_id, 'scenario': 'CN', 'car': car, 'cyclist': cyclist,
+                           'occluders': occluders})
+
+
+class Crossing:
+    """The known crossing case and its closed-form motion, for the tests."""
+
+    car_speed = CAR_SPEED
+    cyclist_speed = CYCLIST_SPEED
+    cyclist_x = CYCLIST_X
+    car_x0 = CAR_X0
+    parked_car = PARKED_CAR
+
+    @staticmethod
+    def make(case_id: str = 'T-CN-1', *, occluded: bool = False) -> object:
+        return crossing_case(case_id, occluded=occluded)
+
+    @staticmethod
+    def car_x(t: float) -> float:
+        """Original car centre x at time t (s)."""
+        return CAR_X0 + CAR_SPEED * t
+
+    @staticmethod
+    def cyclist_y(t: float) -> float:
+        """Cyclist centre y at time t (s)."""
+        return CYCLIST_SPEED * t
+
+
+@pytest.fixture
+def crossing() -> Crossing:
+    """The known crossing case (see :class:`Crossing`)."""
+    return Crossing()
