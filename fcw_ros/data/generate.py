@@ -1,0 +1,137 @@
+# Copyright 2026 The fcw_ros Authors
+# SPDX-License-Identifier: Apache-2.0
+"""The ``generate`` executable and the cached default population of the sweep.
+
+``generate --population paper|euro_ncap --count N --seed S --out FILE.jsonl`` writes
+SYNTHETIC cases in the fcw-case/1 format (``.jsonl`` or ``.jsonl.gz``).
+
+:func:`ensure_default_population` generates the paper-like population (2261 cases, seed
+:data:`~fcw_ros.data.population.DEFAULT_SEED`) into a cache file on first use and returns
+its path: ``$FCW_ROS_CACHE`` if set, else ``$XDG_CACHE_HOME/fcw_ros``, else
+``~/.cache/fcw_ros``.
+"""
+
+from __future__ import annotations
+
+import argparse
+from collections.abc import Iterable, Iterator, Sequence
+import os
+from pathlib import Path
+import sys
+import time
+
+from fcw_ros.core.case import Case
+from fcw_ros.data import euro_ncap, population
+from fcw_ros.io.cases import write_cases
+
+__all__ = ['build_parser', 'cache_dir', 'default_population_path',
+           'ensure_default_population', 'iter_cases', 'main']
+
+POPULATIONS = ('paper', 'euro_ncap')
+CACHE_ENV = 'FCW_ROS_CACHE'
+
+
+def iter_cases(name: str, count: int | None = None, seed: int | None = None, *,
+               traffic: str = 'right') -> Iterator[Case]:
+    """Cases of a named population.
+
+    :param name: ``'paper'`` or ``'euro_ncap'``
+    :param count: number of cases (paper: default 2261; euro_ncap: default the whole set,
+        else its first ``count`` runs)
+    :param seed: random seed (paper: default 2020; euro_ncap: recorded only)
+    :param traffic: ``'right'`` or ``'left'``
+    """
+    if name == 'paper':
+        n = population.DEFAULT_COUNT if count is None else count
+        s = population.DEFAULT_SEED if seed is None else seed
+        return population.iter_population(n, s, traffic=traffic)
+    if name == 'euro_ncap':
+        return euro_ncap.iter_euro_ncap(count, 0 if seed is None else seed, traffic=traffic)
+    raise ValueError(f'unknown population {name!r} (expected one of {POPULATIONS})')
+
+
+def cache_dir() -> Path:
+    """Directory of cached generated data (created on demand by the callers)."""
+    explicit = os.environ.get(CACHE_ENV)
+    if explicit:
+        return Path(explicit)
+    xdg = os.environ.get('XDG_CACHE_HOME')
+    base = Path(xdg) if xdg else Path.home() / '.cache'
+    return base / 'fcw_ros'
+
+
+def default_population_path() -> Path:
+    """Where the default paper-like population is cached (it may not exist yet)."""
+    version = population.GENERATOR.rsplit('/', 1)[-1]
+    name = (f'synthetic_paper_population_n{population.DEFAULT_COUNT}'
+            f'_seed{population.DEFAULT_SEED}_v{version}.jsonl.gz')
+    return cache_dir() / name
+
+
+def ensure_default_population() -> Path:
+    """The path of the cached default population, generating it on first use.
+
+    The file is written under a temporary name and moved into place, so concurrent
+    callers never see a partial file (at worst both generate it).
+    """
+    path = default_population_path()
+    if not path.exists():
+        write_cases(path, population.iter_population())
+    return path
+
+
+def _count(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f'not an integer: {text!r}') from None
+    if value < 0:
+        raise argparse.ArgumentTypeError(f'must be >= 0, got {value}')
+    return value
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog='generate',
+        description='Write SYNTHETIC car-to-cyclist cases (fcw-case/1 JSON Lines): a '
+                    'paper-like population or the Euro NCAP car-to-bicyclist scenarios.')
+    parser.add_argument('--population', choices=POPULATIONS, default='paper',
+                        help='which cases (default: paper)')
+    parser.add_argument('--count', type=_count, default=None,
+                        help='number of cases (paper: 2261; euro_ncap: the whole set)')
+    parser.add_argument('--seed', type=int, default=None,
+                        help=f'random seed (paper: {population.DEFAULT_SEED})')
+    parser.add_argument('--traffic', choices=('right', 'left'), default='right',
+                        help='right-hand (default) or left-hand traffic (mirrored scenes)')
+    parser.add_argument('--out', required=True,
+                        help='output file (.jsonl, or .jsonl.gz for gzip)')
+    parser.add_argument('--quiet', action='store_true', help='no summary on stderr')
+    return parser
+
+
+def _counted(cases: Iterable[Case], tally: dict[str, int]) -> Iterator[Case]:
+    for case in cases:
+        tally[case.scenario] = tally.get(case.scenario, 0) + 1
+        yield case
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Entry point of ``generate``; returns the exit status."""
+    args = build_parser().parse_args(argv)
+    tally: dict[str, int] = {}
+    start = time.perf_counter()
+    try:
+        cases = iter_cases(args.population, args.count, args.seed, traffic=args.traffic)
+        n = write_cases(args.out, _counted(cases, tally))
+    except OSError as exc:
+        print(f'generate: cannot write {args.out}: {exc}', file=sys.stderr)
+        return 1
+    if not args.quiet:
+        mix = ', '.join(f'{k} {v}' for k, v in tally.items())
+        print(f'generate: wrote {n} SYNTHETIC {args.population} cases to {args.out} '
+              f'({mix}) in {time.perf_counter() - start:.1f} s', file=sys.stderr)
+    return 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())
