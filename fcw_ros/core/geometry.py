@@ -89,13 +89,15 @@ def circumradius(length: float, width: float) -> float:
 def boxes_intersect(ax: FloatArray, ay: FloatArray, a_cos: FloatArray, a_sin: FloatArray,
                     a_length: float, a_width: float,
                     bx: FloatArray, by: FloatArray, b_cos: FloatArray, b_sin: FloatArray,
-                    b_length: float, b_width: float, tol: float = CONTACT_TOL_M) -> BoolArray:
+                    b_length: float, b_width: float, tol: float = 0.0) -> BoolArray:
     """Separating-axis test of oriented boxes, element by element; touching counts.
 
     Two rectangles are disjoint iff one of the four edge normals separates their
-    projections. Boxes are closed sets, so equal projection bounds do not separate, and
-    a gap of at most ``tol`` counts as touching: boxes that touch exactly (as at the
-    first contact of a case) are then not at the mercy of rounding in the last bit.
+    projections. Boxes are closed sets, so equal projection bounds do not separate.
+    With ``tol > 0`` the first box is grown by ``tol`` on every side, so a gap of about
+    ``tol`` counts as touching: the outcome test uses :data:`CONTACT_TOL_M`, so that boxes
+    that touch exactly (as at the first contact of a case) are not at the mercy of
+    rounding in the last bit. Locate first contacts with the exact test (``tol = 0``).
     Headings are given by their cosine and sine (computed once by the caller).
 
     :param ax: centre x of the first boxes (m)
@@ -110,7 +112,7 @@ def boxes_intersect(ax: FloatArray, ay: FloatArray, a_cos: FloatArray, a_sin: Fl
     :param b_sin: sine of the yaw of the second boxes
     :param b_length: length of the second box (m)
     :param b_width: width of the second box (m)
-    :param tol: contact tolerance (m)
+    :param tol: contact tolerance (m), 0 for the exact test
     """
     a_hl, a_hw = 0.5 * a_length + tol, 0.5 * a_width + tol
     b_hl, b_hw = 0.5 * b_length, 0.5 * b_width

@@ -121,7 +121,7 @@ def _contact(car: _CarMotion, cyc: _CyclistMotion, size: tuple[float, float, flo
     bx, by, byaw, _ = cyc.state(tau)
     # exact test (no tolerance): the bisection converges to a real overlap of ~1e-12 m
     return boxes_intersect(cx, cy, np.cos(cyaw), np.sin(cyaw), size[0], size[1],
-                           bx, by, np.cos(byaw), np.sin(byaw), size[2], size[3], tol=0.0)
+                           bx, by, np.cos(byaw), np.sin(byaw), size[2], size[3])
 
 
 def _first_contact(car: _CarMotion, cyc: _CyclistMotion,

@@ -1,0 +1,192 @@
+# Copyright 2026 The fcw_ros Authors
+# SPDX-License-Identifier: Apache-2.0
+"""One case over a whole parameter grid, and the sweep over many cases.
+
+:func:`evaluate_case` shares work between combinations: detections once per FOV (the line of
+sight once for all FOVs), warnings once per FOV and trigger, the counterfactual once per
+distinct brake onset. Its records are bit-identical to composing the stage functions
+:func:`~fcw_ros.core.sensor.detect` -> :func:`~fcw_ros.core.fcw.warn` ->
+:func:`~fcw_ros.core.driver.brake_command` -> :func:`~fcw_ros.core.outcome.evaluate_brake`
+per combination, which is what :func:`evaluate_case_by_stages` (and the node graph) does.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+from concurrent.futures import ProcessPoolExecutor
+from dataclasses import astuple, dataclass, fields
+import multiprocessing
+
+import numpy as np
+
+from fcw_ros.core.case import Case, DT
+from fcw_ros.core.driver import brake_command, BrakeCommand
+from fcw_ros.core.fcw import Warning, warn
+from fcw_ros.core.outcome import CaseKinematics, evaluate_brake, no_effect, Outcome
+from fcw_ros.core.params import ParamGrid
+from fcw_ros.core.sensor import detect, detected_in_window
+
+__all__ = ['OUTCOME_COLUMNS', 'OutcomeRecord', 'ProgressCallback', 'evaluate_case',
+           'evaluate_case_by_stages', 'make_record', 'run_sweep']
+
+ProgressCallback = Callable[[int, int], None]
+
+
+@dataclass(frozen=True)
+class OutcomeRecord:
+    """One row of ``outcomes.csv`` (SPEC.md section 8); None where a time does not exist."""
+
+    case_id: str
+    scenario: str
+    weight: float
+    fov_deg: float
+    trigger_ttc_s: float
+    reaction_s: float
+    outcome: str
+    reason: str
+    warning_time_s: float | None
+    brake_time_s: float | None
+    original_impact_speed_mps: float
+    impact_speed_mps: float
+    speed_reduction_mps: float
+
+
+OUTCOME_COLUMNS = tuple(f.name for f in fields(OutcomeRecord))
+
+
+def make_record(case: Case, fov_deg: float, warning: Warning, brake: BrakeCommand,
+                outcome: Outcome) -> OutcomeRecord:
+    """The record of one combination from the results of its stages.
+
+    :param case: the case
+    :param fov_deg: the FOV of the combination (deg)
+    :param warning: its warning
+    :param brake: its brake command
+    :param outcome: its outcome
+    """
+    return OutcomeRecord(case.case_id, case.scenario, case.weight, float(fov_deg),
+                         warning.trigger_ttc_s, brake.reaction_s, outcome.outcome, outcome.reason,
+                         warning.warning_time_s, brake.brake_time_s,
+                         outcome.original_impact_speed_mps, outcome.impact_speed_mps,
+                         outcome.speed_reduction_mps)
+
+
+def evaluate_case_by_stages(case: Case, grid: ParamGrid) -> list[OutcomeRecord]:
+    """The stage functions composed per combination, as the node graph does (slow, plain).
+
+    :param case: the case
+    :param grid: the parameter grid
+    :returns: one record per combination, in grid order
+    """
+    grid.validate()
+    records = []
+    for fov, trigger, reaction in grid.combinations():
+        detections = detect(case, grid.sensor(fov))
+        warning = warn(case.t, detections.detected, trigger)
+        brake = brake_command(case, warning, reaction, grid.decel_mps2)
+        records.append(make_record(case, fov, warning, brake, evaluate_brake(case, brake)))
+    return records
+
+
+def evaluate_case(case: Case, grid: ParamGrid) -> list[OutcomeRecord]:
+    """Every combination of ``grid`` on one case (SPEC.md sections 2 to 6).
+
+    :param case: the case
+    :param grid: the parameter grid
+    :returns: one record per combination, in grid order
+    :raises ParameterError: on an invalid grid
+    """
+    grid.validate()
+    t = case.t
+    # Only samples where some trigger may warn matter: the others are never looked at.
+    window = (t >= -max(grid.triggers_s) - 0.5 * DT) & (t < -0.5 * DT)
+    detected = detected_in_window(case, grid.fovs_deg, window, range_m=grid.range_m,
+                                  mount_x=grid.mount_x, mount_y=grid.mount_y,
+                                  visibility=grid.visibility)
+    plan: list[tuple[float, Warning, BrakeCommand]] = []
+    for fov, seen in zip(grid.fovs_deg, detected):
+        for trigger in grid.triggers_s:
+            warning = warn(t, seen, trigger)
+            for reaction in grid.reactions_s:
+                plan.append((fov, warning, brake_command(case, warning, reaction,
+                                                         grid.decel_mps2)))
+    onsets = sorted({brake.brake_time_s for _, _, brake in plan
+                     if brake.applies and brake.brake_time_s is not None})
+    v_orig = float(case.car.track.speed[-1])
+    by_onset: dict[float, Outcome] = {}
+    if onsets:
+        outcomes = CaseKinematics.of(case).braking_outcomes(onsets, grid.decel_mps2)
+        by_onset = dict(zip(onsets, outcomes))
+    records = []
+    for fov, warning, brake in plan:
+        if brake.applies and brake.brake_time_s is not None:
+            outcome = by_onset[brake.brake_time_s]
+        else:
+            outcome = no_effect(brake.reason, v_orig)
+        records.append(make_record(case, fov, warning, brake, outcome))
+    return records
+
+
+_WORKER_STATE: tuple[Sequence[Case], ParamGrid] | None = None
+
+
+def _sweep_chunk(bounds: tuple[int, int]) -> list[tuple[object, ...]]:
+    assert _WORKER_STATE is not None
+    cases, grid = _WORKER_STATE
+    return [astuple(rec) for case in cases[bounds[0]:bounds[1]]
+            for rec in evaluate_case(case, grid)]
+
+
+def _sweep_cases(payload: tuple[Sequence[Case], ParamGrid]) -> list[tuple[object, ...]]:
+    cases, grid = payload
+    return [astuple(rec) for case in cases for rec in evaluate_case(case, grid)]
+
+
+def run_sweep(cases: Sequence[Case], grid: ParamGrid, *, workers: int = 1,
+              progress: ProgressCallback | None = None) -> list[OutcomeRecord]:
+    """Evaluate every case over the grid.
+
+    :param cases: the cases
+    :param grid: the parameter grid
+    :param workers: processes to use; 1 runs in this process
+    :param progress: called as ``progress(cases_done, cases_total)`` as work completes
+    :returns: records in case order, then grid order (the same whatever ``workers``)
+    """
+    global _WORKER_STATE
+    grid.validate()
+    total = len(cases)
+    if workers <= 1 or total < 2:
+        records: list[OutcomeRecord] = []
+        for done, case in enumerate(cases, 1):
+            records.extend(evaluate_case(case, grid))
+            if progress is not None and (done % 50 == 0 or done == total):
+                progress(done, total)
+        return records
+    n_chunks = min(total, workers * 8)
+    edges = np.linspace(0, total, n_chunks + 1).round().astype(int)
+    bounds = [(int(a), int(b)) for a, b in zip(edges[:-1], edges[1:]) if b > a]
+    methods = multiprocessing.get_all_start_methods()
+    rows: list[tuple[object, ...]] = []
+    done = 0
+    if 'fork' in methods:
+        # Forked workers inherit the cases: nothing big is pickled on the way in.
+        _WORKER_STATE = (cases, grid)
+        try:
+            context = multiprocessing.get_context('fork')
+            with ProcessPoolExecutor(workers, mp_context=context) as pool:
+                for (lo, hi), chunk in zip(bounds, pool.map(_sweep_chunk, bounds)):
+                    rows.extend(chunk)
+                    done += hi - lo
+                    if progress is not None:
+                        progress(done, total)
+        finally:
+            _WORKER_STATE = None
+    else:
+        payloads = [(list(cases[lo:hi]), grid) for lo, hi in bounds]
+        with ProcessPoolExecutor(workers) as pool:
+            for (lo, hi), chunk in zip(bounds, pool.map(_sweep_cases, payloads)):
+                rows.extend(chunk)
+                done += hi - lo
+                if progress is not None:
+                    progress(done, total)
+    return [OutcomeRecord(*row) for row in rows]  # type: ignore[arg-type]

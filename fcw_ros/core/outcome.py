@@ -1,0 +1,138 @@
+# Copyright 2026 The fcw_ros Authors
+# SPDX-License-Identifier: Apache-2.0
+"""The outcome of SPEC.md section 6: first contact of the counterfactual, and its speed."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from fcw_ros.core.case import Case
+from fcw_ros.core.driver import BrakeCommand
+from fcw_ros.core.errors import ParameterError
+from fcw_ros.core.fcw import TIME_DECIMALS
+from fcw_ros.core.geometry import boxes_intersect, circumradius, CONTACT_TOL_M
+from fcw_ros.core.kinematics import braking_steps, CarPath, CyclistMotion
+
+__all__ = ['AVOIDED', 'MITIGATED', 'NO_EFFECT', 'NO_SPEED_REDUCTION', 'OUTCOMES', 'CaseKinematics',
+           'Outcome', 'evaluate_brake', 'no_effect']
+
+AVOIDED = 'avoided'
+MITIGATED = 'mitigated'
+NO_EFFECT = 'no_effect'
+OUTCOMES = (AVOIDED, MITIGATED, NO_EFFECT)
+NO_SPEED_REDUCTION = 'no_speed_reduction'
+
+
+@dataclass(frozen=True)
+class Outcome:
+    """What the warning changed in one case at one parameter combination.
+
+    :param outcome: ``'avoided'``, ``'mitigated'`` or ``'no_effect'``
+    :param reason: ``''`` for avoided and mitigated; for no_effect the driver's reason
+        (``'not_detected'``, ``'brake_after_impact'``, ``'original_brake_earlier'``) or
+        ``'no_speed_reduction'``
+    :param impact_time_s: time of the crash that remains: the counterfactual first contact
+        ``t_c`` when mitigated, ``0`` (the original crash) for no_effect, None when avoided
+    :param impact_speed_mps: car speed at that crash (0 when avoided)
+    :param original_impact_speed_mps: ``v_orig``, original car speed at ``t = 0``
+    :param speed_reduction_mps: ``v_orig - impact_speed_mps``
+    """
+
+    outcome: str
+    reason: str
+    impact_time_s: float | None
+    impact_speed_mps: float
+    original_impact_speed_mps: float
+    speed_reduction_mps: float
+
+
+def no_effect(reason: str, original_impact_speed_mps: float) -> Outcome:
+    """The original crash stands, for ``reason``.
+
+    :param reason: why (see :class:`Outcome`)
+    :param original_impact_speed_mps: ``v_orig``
+    """
+    v_orig = original_impact_speed_mps
+    return Outcome(NO_EFFECT, reason, 0.0, v_orig, v_orig, 0.0)
+
+
+@dataclass(frozen=True, eq=False)
+class CaseKinematics:
+    """Everything about one case that every brake onset shares (path, cyclist, box sizes)."""
+
+    case: Case
+    path: CarPath
+    cyclist: CyclistMotion
+    reach: float
+    original_impact_speed_mps: float
+
+    @classmethod
+    def of(cls, case: Case) -> CaseKinematics:
+        """The shared kinematics of ``case`` (build it once to evaluate many onsets)."""
+        reach = circumradius(case.car.length, case.car.width) \
+            + circumradius(case.cyclist.length, case.cyclist.width)
+        return cls(case, CarPath.of(case), CyclistMotion.of(case), reach,
+                   float(case.car.track.speed[-1]))
+
+    def braking_outcomes(self, onsets: Sequence[float], decel_mps2: float) -> list[Outcome]:
+        """The outcome of braking at each onset (SPEC.md sections 5 and 6), in one pass.
+
+        Boxes are tested at ``t_j = t_b + j dt`` while ``t_j < t_stop`` (so a car that has
+        stopped cannot be hit); a cheap centre-distance test selects the steps where the boxes
+        can touch, and only those get the separating-axis test. Each onset's result is the
+        same whichever onsets are evaluated with it.
+
+        :param onsets: brake onsets ``t_b`` (s), each < 0
+        :param decel_mps2: deceleration ``a`` (m/s^2)
+        """
+        case = self.case
+        v_orig = self.original_impact_speed_mps
+        if len(onsets) == 0:
+            return []
+        steps = braking_steps(self.path, case.t, case.car.track.speed, onsets, decel_mps2)
+        car_x, car_y, car_yaw = self.path.pose(steps.s)
+        cyc_x, cyc_y, cyc_yaw = self.cyclist.pose(steps.t)
+        dx, dy = cyc_x - car_x, cyc_y - car_y
+        # The margin keeps exactly touching boxes for the exact test.
+        near = np.flatnonzero(dx * dx + dy * dy <= (self.reach * (1.0 + 1e-9)) ** 2)
+        hit = boxes_intersect(car_x[near], car_y[near], np.cos(car_yaw[near]),
+                              np.sin(car_yaw[near]), case.car.length, case.car.width,
+                              cyc_x[near], cyc_y[near], np.cos(cyc_yaw[near]),
+                              np.sin(cyc_yaw[near]), case.cyclist.length, case.cyclist.width,
+                              tol=CONTACT_TOL_M)
+        contact = near[hit]
+        rows, first = np.unique(steps.row[contact], return_index=True)
+        first_contact = dict(zip(rows.tolist(), contact[first].tolist()))
+        results = []
+        for r in range(len(onsets)):
+            flat = first_contact.get(r)
+            if flat is None:
+                results.append(Outcome(AVOIDED, '', None, 0.0, v_orig, v_orig))
+                continue
+            impact_speed = float(steps.speed[flat])
+            if impact_speed < v_orig:
+                results.append(Outcome(MITIGATED, '', round(float(steps.t[flat]), TIME_DECIMALS),
+                                       impact_speed, v_orig, v_orig - impact_speed))
+            else:
+                results.append(no_effect(NO_SPEED_REDUCTION, v_orig))
+        return results
+
+
+def evaluate_brake(case: Case, brake: BrakeCommand) -> Outcome:
+    """The outcome of one brake command (SPEC.md section 6).
+
+    :param case: the case
+    :param brake: from :func:`fcw_ros.core.driver.brake_command`
+    :raises ParameterError: on a command that applies but has no onset or a bad deceleration
+    """
+    v_orig = float(case.car.track.speed[-1])
+    if not brake.applies:
+        return no_effect(brake.reason, v_orig)
+    if brake.brake_time_s is None:
+        raise ParameterError('brake_time_s', 'a brake command that applies needs an onset')
+    if not brake.decel_mps2 > 0.0:
+        raise ParameterError('decel_mps2', f'must be > 0, got {brake.decel_mps2}')
+    return CaseKinematics.of(case).braking_outcomes([brake.brake_time_s], brake.decel_mps2)[0]
