@@ -20,6 +20,7 @@ import math
 import os
 from pathlib import Path
 import sys
+import textwrap
 
 from matplotlib import animation
 from matplotlib.axes import Axes
@@ -45,7 +46,7 @@ from fcw_ros.report.tables import read_run_info
 #: One panel of the strip, in pixels at :data:`~fcw_ros.report.style.REPORT_DPI`.
 PANEL_PX = (400, 330)
 #: Room for the title and the legend of a figure, in pixels at REPORT_DPI.
-TITLE_PX = 70
+TITLE_PX = 80
 LEGEND_PX = 60
 #: Height / width of the scene shown in a panel (the plot area of PANEL_PX).
 PANEL_ASPECT = 0.72
@@ -201,12 +202,18 @@ def _legend(fig: Figure, sim: Simulation) -> None:
                fontsize=7.5, handlelength=1.6, columnspacing=1.2)
 
 
-def _suptitle(fig: Figure, sim: Simulation, source: str | None) -> None:
+def _suptitle(fig: Figure, sim: Simulation, source: str | None,
+              note: str | None = None) -> None:
+    """Case, combination and outcome, wrapped to the width of the figure."""
     case = sim.case
-    title = f'{case.case_id} ({case.scenario}), {_combo_title(sim)}\n{outcome_text(sim)}'
+    fontsize = 9.0
+    chars = max(40, int(fig.get_figwidth() * 72.0 / (0.56 * fontsize)))
+    lines = [f'{case.case_id} ({case.scenario}), {_combo_title(sim)}', outcome_text(sim)]
+    if note:
+        lines.append(note)
     if source:
-        title += f'  [data: {source}]'
-    fig.suptitle(title, fontsize=9.0)
+        lines.append(f'data: {source}')
+    fig.suptitle('\n'.join(textwrap.fill(line, chars) for line in lines), fontsize=fontsize)
 
 
 def draw_strip(sim: Simulation, *, dpi: int = style.REPORT_DPI,
@@ -229,7 +236,11 @@ def draw_strip(sim: Simulation, *, dpi: int = style.REPORT_DPI,
             panel = PanelArtists(ax, sim, extent, counterfactual=counterfactual)
             panel.update(scene_state(sim, t, counterfactual=counterfactual))
             kind = 'with FCW' if counterfactual else 'original'
-            ax.set_title(f'{kind}: {name}\n{time_label(t)}', fontsize=8.5)
+            title = f'{kind}: {name}\n{time_label(t)}'
+            impact = sim.counterfactual_impact_s
+            if counterfactual and col == 2 and impact is not None and impact != t:
+                title += f'; impact at t = {impact:+.2f} s'
+            ax.set_title(title, fontsize=8.5)
             if row == 0:
                 ax.set_xlabel('')
             if col > 0:

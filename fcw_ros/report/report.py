@@ -153,9 +153,16 @@ def build_document(table: SummaryTable, outcomes: Sequence[OutcomeEntry] | None,
     for key, unit in (('range_m', ' m'), ('decel_mps2', ' m/s^2'), ('visibility', ''),
                       ('mount_x', ' m'), ('mount_y', ' m')):
         if key in run.grid:
-            facts.append(f'{key}: {run.grid[key]}{unit}')
+            value = run.grid[key]
+            text = f'{value:.4g}' if isinstance(value, float) else str(value)
+            facts.append(f'{key}: {text}{unit}')
     if run.cases_file:
         facts.append(f'case file: {run.cases_file}')
+    if run.n_rejected:
+        facts.append(f'cases rejected by validation (not in these results): {run.n_rejected}')
+        warnings.append(f'{run.n_rejected} case(s) rejected by the sweep')
+    if run.engine:
+        facts.append(f'engine: {run.engine}')
     if run.created:
         facts.append(f'sweep run: {run.created}')
     if run.command:
@@ -184,7 +191,8 @@ def build_document(table: SummaryTable, outcomes: Sequence[OutcomeEntry] | None,
     doc.add(Table(['group', 'cases', 'FOV (deg)', 'FCW (s)', 'DR (s)', 'avoided %',
                    'mitigated %', 'no effect %', 'mean speed reduction (m/s)'], rows,
                   caption='Combination with the highest avoided + mitigated rate (ties: '
-                          'higher avoidance); rates weighted, from summary.csv',
+                          'higher avoidance, then narrowest FOV, latest trigger, slowest '
+                          'reaction); rates weighted, from summary.csv',
                   left=(0,)))
     rows = []
     for group in table.groups:

@@ -280,12 +280,13 @@ class SummaryTable:
 
     def best(self, group: str) -> SummaryEntry | None:
         """The combination with the highest avoided + mitigated rate (the paper's Table 1
-        criterion); ties go to the higher avoidance rate, then to the first in grid order."""
+        criterion); ties go to the higher avoidance rate, then to the least demanding system
+        and driver: the narrowest FOV, then the latest trigger, then the slowest reaction."""
         rows = self.of_group(group)
         if not rows:
             return None
         return max(rows, key=lambda e: (round(e.affected_rate, 12), round(e.avoided_rate, 12),
-                                        tuple(-v for v in e.combination)))
+                                        -e.fov_deg, -e.trigger_ttc_s, e.reaction_s))
 
     def rate_range(self, group: str, name: str) -> tuple[float, float] | None:
         """(min, max) over the grid of the rate column ``name`` for ``group``."""
@@ -361,7 +362,8 @@ class RunInfo:
     'synthetic'); ``cases_file`` (str): the case file of the run; ``n_cases`` (int);
     ``grid`` (object: fovs_deg, triggers_s, reactions_s, range_m, decel_mps2, visibility,
     mount_x, mount_y); ``versions`` (object: name -> version); ``created`` (str, ISO 8601);
-    ``command`` (str): the command line of the sweep.
+    ``command`` (str): the command line of the sweep; ``n_rejected`` (int): cases of the
+    case file that failed validation; ``engine`` (str): e.g. 'core' or 'graph'.
     """
 
     source: str | None = None
@@ -372,6 +374,8 @@ class RunInfo:
     versions: Mapping[str, Any] = field(default_factory=dict)
     created: str | None = None
     command: str | None = None
+    n_rejected: int | None = None
+    engine: str | None = None
 
     @property
     def is_synthetic(self) -> bool:
@@ -411,6 +415,8 @@ def read_run_info(path: Path) -> RunInfo:
         versions=typed('versions', Mapping) or {},
         created=typed('created', str),
         command=typed('command', str),
+        n_rejected=typed('n_rejected', int),
+        engine=typed('engine', str),
     )
 
 
