@@ -76,7 +76,8 @@ def ensure_default_population() -> Path:
     """
     path = default_population_path()
     if not path.exists():
-        write_cases(path, population.iter_population())
+        write_cases(path, population.iter_population(population.DEFAULT_COUNT,
+                                                     population.DEFAULT_SEED))
     return path
 
 
