@@ -11,7 +11,8 @@ Measures, in one run and on the same cases:
   speed ratio of the two per simulation (and checking that they agree);
 - peak resident memory of this process and of its workers.
 
-Cases come from ``--cases FILE`` (fcw-case/1 JSON Lines) or, by default, from the seeded
+Cases come from ``--cases FILE`` (fcw-case/1 JSON Lines), from ``--population paper``
+(the synthetic paper-like population of ``fcw_ros.data``) or, by default, from the seeded
 synthetic generator of ``fcw_ros.core.testing`` (5 s at 0.01 s per case).
 
 Example: ``python bench/bench_core.py --n 2261 --workers 2 --json bench_core.json``
@@ -39,6 +40,11 @@ from fcw_ros.core.testing import generate_cases  # noqa: E402
 
 
 def _load(args: argparse.Namespace) -> tuple[list[Case], str]:
+    if args.population != 'generated' and not args.cases:
+        from fcw_ros.data.generate import iter_cases
+        seed = None if args.seed_given is None else args.seed_given
+        return (list(iter_cases(args.population, args.n, seed)),
+                f'fcw_ros.data population {args.population!r}')
     if args.cases:
         from fcw_ros.io.cases import load_cases
         result = load_cases(args.cases)
@@ -57,13 +63,19 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split('\n\n')[0])
     parser.add_argument('--cases', type=Path, help='fcw-case/1 JSONL(.gz) file (default: generated)')
     parser.add_argument('--n', type=int, default=2261, help='number of cases (default 2261)')
-    parser.add_argument('--seed', type=int, default=1, help='generator seed')
+    parser.add_argument('--population', choices=('generated', 'paper', 'euro_ncap'),
+                        default='generated',
+                        help='without --cases: fcw_ros.core.testing cases (generated, default) '
+                             'or a population of fcw_ros.data')
+    parser.add_argument('--seed', type=int, dest='seed_given', default=None,
+                        help='generator seed (default 1; populations: their own default)')
     parser.add_argument('--workers', type=int, default=os.cpu_count() or 1,
                         help='processes for the core sweep (default: all cores)')
     parser.add_argument('--ref-cases', type=int, default=20,
                         help='cases for the reference comparison (default 20)')
     parser.add_argument('--json', type=Path, help='also write the figures to this JSON file')
     args = parser.parse_args(argv)
+    args.seed = 1 if args.seed_given is None else args.seed_given
 
     grid = PAPER_GRID
     t0 = time.perf_counter()

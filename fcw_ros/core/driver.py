@@ -10,7 +10,7 @@ from fcw_ros.core.case import Case
 from fcw_ros.core.fcw import TIME_DECIMALS, Warning
 from fcw_ros.core.params import check_decel, check_reaction
 
-__all__ = ['BrakeCommand', 'brake_command', 'NO_EFFECT_REASONS']
+__all__ = ['BrakeCommand', 'brake_command', 'brake_command_unchecked', 'NO_EFFECT_REASONS']
 
 NOT_DETECTED = 'not_detected'
 BRAKE_AFTER_IMPACT = 'brake_after_impact'
@@ -54,15 +54,26 @@ def brake_command(case: Case, warning: Warning, reaction_s: float,
     :param decel_mps2: deceleration (m/s^2), > 0
     :raises ParameterError: on a bad reaction time or deceleration
     """
-    reaction = check_reaction(reaction_s)
-    decel = check_decel(decel_mps2)
+    return brake_command_unchecked(case.original_brake_time, warning, check_reaction(reaction_s),
+                                   check_decel(decel_mps2))
+
+
+def brake_command_unchecked(original_brake_time: float | None, warning: Warning,
+                            reaction_s: float, decel_mps2: float) -> BrakeCommand:
+    """:func:`brake_command` for parameters already validated (floats), e.g. of a grid.
+
+    :param original_brake_time: the case's original brake time (s) or None
+    :param warning: the FCW warning
+    :param reaction_s: reaction time DR (s), a valid float
+    :param decel_mps2: deceleration (m/s^2), a valid float
+    """
     if warning.warning_time_s is None:
-        return BrakeCommand(reaction, None, decel, NOT_DETECTED)
-    brake_time = round(warning.warning_time_s + reaction, TIME_DECIMALS)
+        return BrakeCommand(reaction_s, None, decel_mps2, NOT_DETECTED)
+    brake_time = round(warning.warning_time_s + reaction_s, TIME_DECIMALS)
     if brake_time >= 0.0:
         reason = BRAKE_AFTER_IMPACT
-    elif case.original_brake_time is not None and case.original_brake_time <= brake_time:
+    elif original_brake_time is not None and original_brake_time <= brake_time:
         reason = ORIGINAL_BRAKE_EARLIER
     else:
         reason = ''
-    return BrakeCommand(reaction, brake_time, decel, reason)
+    return BrakeCommand(reaction_s, brake_time, decel_mps2, reason)

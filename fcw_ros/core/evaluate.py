@@ -20,8 +20,8 @@ import multiprocessing
 import numpy as np
 
 from fcw_ros.core.case import Case, DT
-from fcw_ros.core.driver import brake_command, BrakeCommand
-from fcw_ros.core.fcw import Warning, warn
+from fcw_ros.core.driver import brake_command, brake_command_unchecked, BrakeCommand
+from fcw_ros.core.fcw import Warning, warn, warn_many
 from fcw_ros.core.outcome import CaseKinematics, evaluate_brake, no_effect, Outcome
 from fcw_ros.core.params import ParamGrid
 from fcw_ros.core.sensor import detect, detected_in_window
@@ -104,12 +104,13 @@ def evaluate_case(case: Case, grid: ParamGrid) -> list[OutcomeRecord]:
                                   mount_x=grid.mount_x, mount_y=grid.mount_y,
                                   visibility=grid.visibility)
     plan: list[tuple[float, Warning, BrakeCommand]] = []
+    decel = float(grid.decel_mps2)
+    original_brake = case.original_brake_time
     for fov, seen in zip(grid.fovs_deg, detected):
-        for trigger in grid.triggers_s:
-            warning = warn(t, seen, trigger)
+        for warning in warn_many(t, seen, grid.triggers_s):
             for reaction in grid.reactions_s:
-                plan.append((fov, warning, brake_command(case, warning, reaction,
-                                                         grid.decel_mps2)))
+                plan.append((fov, warning, brake_command_unchecked(original_brake, warning,
+                                                                   reaction, decel)))
     onsets = sorted({brake.brake_time_s for _, _, brake in plan
                      if brake.applies and brake.brake_time_s is not None})
     v_orig = float(case.car.track.speed[-1])

@@ -4,6 +4,7 @@
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -12,7 +13,7 @@ from numpy.typing import ArrayLike
 from fcw_ros.core.case import DT
 from fcw_ros.core.params import check_trigger
 
-__all__ = ['Warning', 'warn', 'TIME_DECIMALS']
+__all__ = ['Warning', 'warn', 'warn_many', 'TIME_DECIMALS']
 
 #: Times derived from the grid are rounded to 1 ns, so that -1.7 + 0.6 reads -1.1.
 TIME_DECIMALS = 9
@@ -58,3 +59,31 @@ def warn(t: ArrayLike, detected: ArrayLike, trigger_ttc_s: float) -> Warning:
         return Warning(trigger, None, None)
     warning_time = round(float(times[first]), TIME_DECIMALS)
     return Warning(trigger, warning_time, round(warning_time + trigger, TIME_DECIMALS))
+
+
+def warn_many(t: ArrayLike, detected: ArrayLike, triggers_s: Sequence[float]) -> list[Warning]:
+    """:func:`warn` for several trigger TTCs of one detection series, in one pass.
+
+    Equal, value for value, to ``[warn(t, detected, T) for T in triggers_s]``: the
+    detected samples before ``t = 0`` are listed once and each trigger picks the first
+    of them at or after its own trigger sample.
+
+    :param t: the case's time grid (s), increasing, ending at 0
+    :param detected: detection flags, one per sample
+    :param triggers_s: trigger TTCs (s), each > 0
+    :raises ParameterError: if a trigger is not a positive number
+    """
+    times = np.asarray(t, dtype=np.float64)
+    flags = np.asarray(detected, dtype=np.bool_)
+    seen = np.flatnonzero(flags & (times < -0.5 * DT))
+    out = []
+    for value in triggers_s:
+        trigger = check_trigger(value)
+        start = int(np.searchsorted(times, -trigger - 0.5 * DT, side='left'))
+        pos = int(np.searchsorted(seen, start, side='left'))
+        if pos == seen.shape[0]:
+            out.append(Warning(trigger, None, None))
+            continue
+        warning_time = round(float(times[seen[pos]]), TIME_DECIMALS)
+        out.append(Warning(trigger, warning_time, round(warning_time + trigger, TIME_DECIMALS)))
+    return out

@@ -164,6 +164,8 @@ class ParamGrid:
 
         :raises ParameterError: naming the first bad parameter
         """
+        if self.__dict__.get('_validated'):
+            return self
         for name, values, check in (('fovs_deg', self.fovs_deg, check_fov),
                                     ('triggers_s', self.triggers_s, check_trigger),
                                     ('reactions_s', self.reactions_s, check_reaction)):
@@ -175,6 +177,7 @@ class ParamGrid:
                 raise ParameterError(name, f'contains duplicates: {values}')
         check_sensor(self.range_m, self.mount_x, self.mount_y, self.visibility)
         check_decel(self.decel_mps2)
+        object.__setattr__(self, '_validated', True)  # frozen: the answer cannot change
         return self
 
     def combinations(self) -> list[tuple[float, float, float]]:

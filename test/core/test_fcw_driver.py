@@ -10,7 +10,7 @@ import pytest
 
 from fcw_ros.core.driver import brake_command
 from fcw_ros.core.errors import ParameterError
-from fcw_ros.core.fcw import warn
+from fcw_ros.core.fcw import warn, warn_many
 from fcw_ros.core.params import DEFAULT_DECEL_MPS2, PAPER_GRID, ParamGrid
 
 
@@ -135,3 +135,12 @@ def test_bad_grid(kwargs: dict[str, object], name: str) -> None:
     with pytest.raises(ParameterError) as info:
         ParamGrid(**base).validate()  # type: ignore[arg-type]
     assert info.value.name == name
+
+
+def test_warn_many_equals_warn() -> None:
+    t = times(4.0)
+    rng = np.random.default_rng(3)
+    triggers = [0.05, 0.5, 1.7, 1.704, 1.706, 2.6, 3.99, 4.5]
+    for density in (0.0, 0.02, 0.3, 1.0):
+        detected = rng.random(t.shape) < density
+        assert warn_many(t, detected, triggers) == [warn(t, detected, tr) for tr in triggers]
