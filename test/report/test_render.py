@@ -42,6 +42,17 @@ def _pixel(pixels: np.ndarray, ax: Any, x: float, y: float) -> np.ndarray:
     return pixels[int(round(pixels.shape[0] - py)), int(round(px))]
 
 
+def _near(pixels: np.ndarray, ax: Any, x: float, y: float, colour: str, tol: int = 12,
+          radius: int = 1) -> bool:
+    """Whether a pixel within ``radius`` px of (x, y) has ``colour`` (for thin lines, whose
+    antialiased core may fall between two pixels)."""
+    px, py = ax.transData.transform((x, y))
+    row, col = int(round(pixels.shape[0] - py)), int(round(px))
+    patch = pixels[row - radius:row + radius + 1, col - radius:col + radius + 1]
+    target = np.array(style.hex_to_rgb(colour))
+    return bool(np.any(np.all(np.abs(patch - target) <= tol, axis=-1)))
+
+
 def _is(pixel: np.ndarray, colour: str, tol: int = 10) -> bool:
     return bool(np.all(np.abs(pixel - np.array(style.hex_to_rgb(colour))) <= tol))
 
@@ -94,7 +105,7 @@ def test_strip_draws_boxes_and_cone_where_they_belong(crossing: Any, tmp_path: P
             assert _is(_pixel(pixels, ax, *point), style.CONE_COLOUR, tol=4) is inside
     # the line of sight, halfway from the sensor to the cyclist, is green (visible)
     mid = (0.5 * (sensor_x + crossing.cyclist_x), 0.5 * crossing.cyclist_y(-2.0))
-    assert _is(_pixel(pixels, ax, *mid), style.SIGHT_VISIBLE_COLOUR, tol=30)
+    assert _near(pixels, ax, *mid, style.SIGHT_VISIBLE_COLOUR)
 
 
 def test_blocked_line_of_sight_is_red_and_occluder_drawn(crossing: Any, tmp_path: Path
@@ -114,7 +125,7 @@ def test_blocked_line_of_sight_is_red_and_occluder_drawn(crossing: Any, tmp_path
         pixels = _save(fig, tmp_path / 'panel.png')
     sensor_x, cyclist_y = crossing.car_x(-2.0), crossing.cyclist_y(-2.0)
     quarter = (sensor_x + 0.25 * (crossing.cyclist_x - sensor_x), 0.25 * cyclist_y)
-    assert _is(_pixel(pixels, ax, *quarter), style.SIGHT_BLOCKED_COLOUR, tol=30)
+    assert _near(pixels, ax, *quarter, style.SIGHT_BLOCKED_COLOUR)
     assert _is(_pixel(pixels, ax, 11.5, -5.2), style.OCCLUDER_COLOUR, tol=4)
     assert 'blocked' in panel.status.get_text()
 
