@@ -55,6 +55,13 @@ def _load(args: argparse.Namespace) -> tuple[list[Case], str]:
     return generate_cases(args.n, seed=args.seed), f'fcw_ros.core.testing seed {args.seed}'
 
 
+def _cpu_s() -> float:
+    """User + system CPU time of this process and its finished children (s)."""
+    own, kids = resource.getrusage(resource.RUSAGE_SELF), resource.getrusage(
+        resource.RUSAGE_CHILDREN)
+    return own.ru_utime + own.ru_stime + kids.ru_utime + kids.ru_stime
+
+
 def _rss_mib(who: int) -> float:
     return resource.getrusage(who).ru_maxrss / 1024.0  # Linux reports KiB
 
@@ -84,9 +91,11 @@ def main(argv: list[str] | None = None) -> int:
     n_sims = len(cases) * len(grid)
     samples = sum(c.n_samples for c in cases) / max(len(cases), 1)
 
+    cpu0 = _cpu_s()
     t0 = time.perf_counter()
     records = run_sweep(cases, grid, workers=args.workers)
     core_s = time.perf_counter() - t0
+    core_cpu_s = _cpu_s() - cpu0
     assert len(records) == n_sims
 
     subset = cases[:args.ref_cases]
@@ -113,6 +122,8 @@ def main(argv: list[str] | None = None) -> int:
         'load_or_generate_s': load_s,
         'core_sweep_s': core_s,
         'core_sims_per_s': n_sims / core_s,
+        'core_sweep_cpu_s': core_cpu_s,
+        'load_average_1min': os.getloadavg()[0],
         'reference_cases': len(subset),
         'reference_s': ref_sub_s,
         'reference_sims_per_s': n_sub / ref_sub_s if ref_sub_s else None,
@@ -127,7 +138,8 @@ def main(argv: list[str] | None = None) -> int:
     rows = [
         ('cases x combinations', f'{len(cases)} x {len(grid)} = {n_sims} simulations'),
         ('case source', f'{source} (mean {samples:.0f} samples)'),
-        (f'core sweep, {args.workers} worker(s)', f'{core_s:.2f} s  ({n_sims / core_s:,.0f} sims/s)'),
+        (f'core sweep, {args.workers} worker(s)',
+         f'{core_s:.2f} s wall, {core_cpu_s:.2f} s CPU  ({n_sims / core_s:,.0f} sims/s)'),
         (f'reference, {len(subset)} cases', f'{ref_sub_s:.2f} s  ({n_sub / ref_sub_s:,.0f} sims/s)'),
         (f'core, same {len(subset)} cases, 1 proc',
          f'{core_sub_s:.3f} s  ({n_sub / core_sub_s:,.0f} sims/s)'),
@@ -138,6 +150,7 @@ def main(argv: list[str] | None = None) -> int:
          f'{figures["peak_rss_main_mib"]:.0f} MiB / '
          f'{figures["peak_rss_largest_worker_mib"]:.0f} MiB'),
     ]
+    rows.append(('load average (1 min) after', f'{os.getloadavg()[0]:.2f} on {os.cpu_count()} cores'))
     width = max(len(name) for name, _ in rows)
     for name, value in rows:
         print(f'{name:<{width}}  {value}')
