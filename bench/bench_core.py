@@ -68,7 +68,8 @@ def _rss_mib(who: int) -> float:
 
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split('\n\n')[0])
-    parser.add_argument('--cases', type=Path, help='fcw-case/1 JSONL(.gz) file (default: generated)')
+    parser.add_argument('--cases', type=Path,
+                        help='fcw-case/1 JSONL(.gz) file (default: generated)')
     parser.add_argument('--n', type=int, default=2261, help='number of cases (default 2261)')
     parser.add_argument('--population', choices=('generated', 'paper', 'euro_ncap'),
                         default='generated',
@@ -140,7 +141,8 @@ def main(argv: list[str] | None = None) -> int:
         ('case source', f'{source} (mean {samples:.0f} samples)'),
         (f'core sweep, {args.workers} worker(s)',
          f'{core_s:.2f} s wall, {core_cpu_s:.2f} s CPU  ({n_sims / core_s:,.0f} sims/s)'),
-        (f'reference, {len(subset)} cases', f'{ref_sub_s:.2f} s  ({n_sub / ref_sub_s:,.0f} sims/s)'),
+        (f'reference, {len(subset)} cases',
+         f'{ref_sub_s:.2f} s  ({n_sub / ref_sub_s:,.0f} sims/s)'),
         (f'core, same {len(subset)} cases, 1 proc',
          f'{core_sub_s:.3f} s  ({n_sub / core_sub_s:,.0f} sims/s)'),
         ('speed ratio, same cases, 1 proc', f'{figures["ratio_same_cases_1proc"]:.0f}x'),
@@ -150,7 +152,8 @@ def main(argv: list[str] | None = None) -> int:
          f'{figures["peak_rss_main_mib"]:.0f} MiB / '
          f'{figures["peak_rss_largest_worker_mib"]:.0f} MiB'),
     ]
-    rows.append(('load average (1 min) after', f'{os.getloadavg()[0]:.2f} on {os.cpu_count()} cores'))
+    rows.append(('load average (1 min) after',
+                 f'{os.getloadavg()[0]:.2f} on {os.cpu_count()} cores'))
     width = max(len(name) for name, _ in rows)
     for name, value in rows:
         print(f'{name:<{width}}  {value}')

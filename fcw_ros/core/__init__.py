@@ -26,8 +26,8 @@ from fcw_ros.core.params import (DEFAULT_DECEL_MPS2, PAPER_GRID, ParamGrid, Sens
 from fcw_ros.core.sensor import detect, detect_many, Detections
 
 __all__ = [
-    'Agent', 'BrakeCommand', 'Case', 'CaseError', 'CarPath', 'Counterfactual', 'DEFAULT_DECEL_MPS2',
-    'DT', 'Detections', 'FcwError', 'FormatError', 'G', 'OUTCOME_COLUMNS', 'Occluder', 'Outcome',
+    'Agent', 'BrakeCommand', 'Case', 'CaseError', 'CarPath', 'Counterfactual',
+    'DEFAULT_DECEL_MPS2', 'DT', 'Detections', 'FcwError', 'FormatError', 'G', 'OUTCOME_COLUMNS', 'Occluder', 'Outcome',
     'OutcomeRecord', 'PAPER_GRID', 'ParamGrid', 'ParameterError', 'SCENARIOS', 'SensorParams',
     'Track', 'VISIBILITIES', 'Warning', 'brake_command', 'build_case', 'car_pose_at_arclength',
     'car_state', 'case_from_dict', 'counterfactual', 'cyclist_pose', 'detect', 'detect_many',

@@ -9,7 +9,8 @@ import math
 
 import numpy as np
 
-from fcw_ros.core.case import Case, CYCLIST_LENGTH, CYCLIST_WIDTH, grid, Occluder, Track, build_case
+from fcw_ros.core.case import (build_case, Case, CYCLIST_LENGTH, CYCLIST_WIDTH, grid, Occluder,
+                               Track)
 
 CAR_LENGTH = 4.0
 CAR_WIDTH = 1.8

@@ -90,7 +90,8 @@ def test_grid_order_does_not_matter(case, grid, data) -> None:  # type: ignore[n
 
 @settings(max_examples=25, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(case=cases, grid=grids)
-def test_shared_work_is_bit_identical_to_the_stages(case, grid) -> None:  # type: ignore[no-untyped-def]
+def test_shared_work_is_bit_identical_to_the_stages(  # type: ignore[no-untyped-def]
+        case, grid) -> None:
     """evaluate_case (detections per FOV, warnings per trigger, one counterfactual per
     onset) equals detect -> warn -> brake_command -> evaluate_brake per combination, to
     the bit (the node graph composes the stages; its CSV must equal the core's)."""

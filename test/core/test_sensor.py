@@ -29,7 +29,7 @@ def orbit(t: np.ndarray, radius: float, bearing_deg: np.ndarray) -> Track:
 
 
 def test_range_boundary() -> None:
-    """Cyclist approaching head-on at 10 m/s from 5 m + 10 m/s * (-t): within 50 m from t = -4.5."""
+    """Cyclist approaching head-on at 10 m/s, at 5 m + 10 m/s * (-t): within 50 m from -4.5 s."""
     t = times(5.0)
     case = make_case(parked_car(t), straight(t, 5.0, 0.0, math.pi, 10.0))
     det = detect(case, SensorParams(fov_deg=30.0))
