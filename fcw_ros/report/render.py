@@ -21,6 +21,7 @@ import os
 from pathlib import Path
 import sys
 import textwrap
+from typing import Any
 
 from matplotlib import animation
 from matplotlib.axes import Axes
@@ -374,7 +375,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     args = parser.parse_args(argv)
     if args.dpi < 30 or args.dpi > 600:
         parser.error('--dpi must be between 30 and 600')
-    settings: dict[str, object] = {'range_m': DEFAULT_RANGE_M, 'mount_x': 0.0, 'mount_y': 0.0,
+    settings: dict[str, Any] = {'range_m': DEFAULT_RANGE_M, 'mount_x': 0.0, 'mount_y': 0.0,
                                    'visibility': 'centre', 'decel_mps2': DEFAULT_DECEL_MPS2}
     source = None
     try:
@@ -396,11 +397,10 @@ def main(argv: Sequence[str] | None = None) -> int:
                 settings[key] = getattr(args, key)
         case = find_case(cases_path, args.case)
         sim = simulate(case, args.fov, args.trigger, args.reaction,
-                       range_m=float(settings['range_m']),  # type: ignore[arg-type]
-                       mount_x=float(settings['mount_x']),  # type: ignore[arg-type]
-                       mount_y=float(settings['mount_y']),  # type: ignore[arg-type]
+                       range_m=float(settings['range_m']), mount_x=float(settings['mount_x']),
+                       mount_y=float(settings['mount_y']),
                        visibility=str(settings['visibility']),
-                       decel_mps2=float(settings['decel_mps2']))  # type: ignore[arg-type]
+                       decel_mps2=float(settings['decel_mps2']))
         written = [render_strip(sim, args.out, dpi=args.dpi, source=source)]
         if args.gif is not None or args.mp4 is not None:
             written.append(render_animation(sim, args.gif or args.mp4, dpi=args.dpi,

@@ -172,7 +172,7 @@ def build_document(table: SummaryTable, outcomes: Sequence[OutcomeEntry] | None,
     facts.append(f'report: fcw_ros {fcw_ros.__version__}, '
                  f'{datetime.now(timezone.utc).strftime("%Y-%m-%d %H:%M UTC")}')
     doc.add(BulletList(facts))
-    doc.add(Para(f"Numbers marked \"paper\" are the published results of {PAPER_LABEL}; "
+    doc.add(Para(f'Numbers marked "paper" are the published results of {PAPER_LABEL}; '
                  'they are shown only beside the same parameter combination of this run. '
                  'The paper\'s cases are not public, so agreement is not expected unless '
                  'this run used the same cases.', 'small'))

@@ -4,27 +4,21 @@
 
 Per animation step (sim time, ``frame_step_s`` apart) the bag holds:
 
-=============================== ================================ =============================
-topic                           type                             content
-=============================== ================================ =============================
-``/clock``                      ``rosgraph_msgs/msg/Clock``      the sim time
-``/fcw/scene/markers``          ``visualization_msgs/msg/        car boxes (original, with
-                                MarkerArray``                    FCW), cyclist box, sensor
-                                                                 cone with its range, line of
-                                                                 sight, occluders, paths, label
-``/fcw/scene/car_pose``         ``geometry_msgs/msg/PoseStamped`` original car
-``/fcw/scene/car_pose_with_fcw`` ``geometry_msgs/msg/PoseStamped`` car with the FCW braking
-``/fcw/scene/cyclist_pose``     ``geometry_msgs/msg/PoseStamped`` cyclist
-``/fcw/scene/info``             ``std_msgs/msg/String``          JSON: case, combination,
-                                                                 outcome (once per case)
-=============================== ================================ =============================
+- ``/clock`` (``rosgraph_msgs/msg/Clock``): the sim time;
+- ``/fcw/scene/markers`` (``visualization_msgs/msg/MarkerArray``): car boxes (original, with
+  FCW), cyclist box, sensor cone with its range, line of sight, occluders, paths, a label;
+- ``/fcw/scene/car_pose``, ``/fcw/scene/car_pose_with_fcw``, ``/fcw/scene/cyclist_pose``
+  (``geometry_msgs/msg/PoseStamped``): the original car, the car with the FCW braking, the
+  cyclist;
+- ``/fcw/scene/info`` (``std_msgs/msg/String``): JSON with the case, the combination and the
+  outcome, once per case.
 
 Occluders and paths are sent with the first step of a case and then every
-:data:`STATIC_EVERY` steps. Everything is in frame ``map`` (x east, y north, z up; the world frame of the case). Several
-cases play one after the other, each in its own time segment; a ``DELETEALL`` marker clears
-the scene between them.  Every number comes from :mod:`fcw_ros.report.playback` (and so from
-:mod:`fcw_ros.core`).  Written with rosbags (MCAP storage, typestore ``ROS2_JAZZY``), so no
-ROS installation is needed.
+:data:`STATIC_EVERY` steps. Everything is in frame ``map`` (x east, y north, z up: the world
+frame of the case). Several cases play one after the other, each in its own time segment; a
+``DELETEALL`` marker clears the scene between them. Every number comes from
+:mod:`fcw_ros.report.playback` (and so from :mod:`fcw_ros.core`). Written with rosbags (MCAP
+storage, typestore ``ROS2_JAZZY``), so no ROS installation is needed.
 """
 
 from __future__ import annotations

@@ -139,7 +139,8 @@ def test_scene_state_takes_the_core_numbers(crossing: Any) -> None:
         assert (state.in_range, state.in_fov, state.occluded, state.detected) == (
             sim.detections.in_range[index], sim.detections.in_fov[index],
             sim.detections.occluded[index], sim.detections.detected[index])
-        assert (state.car_x, state.cyc_y) == pytest.approx((crossing.car_x(t), crossing.cyclist_y(t)))
+        assert (state.car_x, state.cyc_y) == pytest.approx((crossing.car_x(t),
+                                                            crossing.cyclist_y(t)))
     onset = sim.brake.brake_time_s
     assert onset is not None and sim.brake.applies
     path = counterfactual(case, onset, sim.decel_mps2)
