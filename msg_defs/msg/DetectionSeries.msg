@@ -10,11 +10,13 @@ float64 mount_x
 float64 mount_y
 # "centre" or "any_point" (centre and four corners of the cyclist box).
 string visibility
-# Per sample: cyclist within range, within the cone, line of sight blocked, and detected.
-bool[] in_range
-bool[] in_fov
-bool[] occluded
-bool[] detected
+# Per sample, 1 (true) or 0 (false): cyclist within range, within the cone, line of sight
+# blocked, and detected. uint8 rather than bool: the arrays then travel as one block of bytes
+# (bool[] is a Python list of objects in rclpy, the main cost of this message).
+uint8[] in_range
+uint8[] in_fov
+uint8[] occluded
+uint8[] detected
 # Time of the first detected sample (s), valid only when ever_detected.
 bool ever_detected
 float64 first_detection_time
