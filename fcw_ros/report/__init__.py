@@ -7,9 +7,9 @@ Submodules: :mod:`~fcw_ros.report.style` (one plotting style), :mod:`~fcw_ros.re
 (reading the sweep's CSVs, derived tables, the paper's numbers),
 :mod:`~fcw_ros.report.figures`, :mod:`~fcw_ros.report.document` (Markdown / HTML),
 :mod:`~fcw_ros.report.report` (``report`` executable), :mod:`~fcw_ros.report.render`
-(``render`` executable), :mod:`~fcw_ros.report.playback` (one case as a scene over
-time, shared by the renders and the bags) and :mod:`~fcw_ros.report.scenes` (viewer MCAP).  Importing this
-package imports none of them (matplotlib and rosbags load only when used).
+(``render`` executable), :mod:`~fcw_ros.report.playback` (one case as a scene over time,
+shared by the renders and the bags) and :mod:`~fcw_ros.report.scenes` (viewer MCAP).
+Importing this package imports none of them (matplotlib and rosbags load only when used).
 """
 
 from __future__ import annotations
