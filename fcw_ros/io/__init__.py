@@ -13,6 +13,9 @@ from fcw_ros.io.cases import (
     LoadResult,
     write_cases,
 )
+from fcw_ros.io.csv_import import load_csv_cases
+from fcw_ros.io.pcm import load_pcm_cases
+from fcw_ros.io.pose_bag import load_pose_bag, write_pose_bag
 
 __all__ = [
     'CaseFormatError',
@@ -21,5 +24,9 @@ __all__ = [
     'error_record',
     'iter_cases',
     'load_cases',
+    'load_csv_cases',
+    'load_pcm_cases',
+    'load_pose_bag',
     'write_cases',
+    'write_pose_bag',
 ]
