@@ -48,6 +48,8 @@ CBLA_IMPACT_PCT = (10, 25, 50, 75)
 CBTA_RUNS = ((10, 9.0), (15, 11.75), (20, 14.75))
 """Car speed (km/h) and turn radius (m) of the turning runs."""
 CBTA_RIGHT_RADII = (6.0, 7.5, 9.0)
+CBTA_RIGHT_BEHIND_FRONT = 1.0
+"""Right turn: the bicycle's centre meets the car's right side this far behind its front."""
 CBNAO_PARKED = ((4.0, 1.7), (4.6, 1.8))
 """Obstruction vehicles, nearest to the bicycle's path first: length, width (m)."""
 CBNAO_LATERAL_GAP = 1.0
@@ -62,9 +64,10 @@ ASSUMPTIONS = (
     'CBFA: impact at 50 %',
     'CBLA: both speed ranges at 10/25/50/75 %',
     'CBTA: car turning at 10/15/20 km/h on radii 9.0/11.75/14.75 m (left) and 6.0/7.5/9.0 m '
-    '(right), bicycle 15 km/h, impact at 50 %; left turn across an oncoming bicycle 1.0 m '
-    'right of the centre of the opposite lane, right turn across a same-direction bicycle '
-    '1.0 m right of the car\'s lane',
+    '(right), bicycle 15 km/h; left turn across an oncoming bicycle 1.0 m right of the '
+    'centre of the opposite lane, impact at 50 % of the front; right turn across a '
+    'same-direction bicycle 1.0 m right of the car\'s lane, which meets the car\'s right '
+    'side 1.0 m behind its front',
     'lane width 3.5 m',
 )
 LANE = 3.5
@@ -133,7 +136,12 @@ def _straight_scene(run: TestRun) -> tuple[Scene, float]:
     return Scene(car, CAR_SIZE, bicycle, BICYCLE), centre[0]
 
 
-def _turn_scene(run: TestRun) -> Scene:
+def _turn_scene(run: TestRun, face: str = 'front', offset: float = 0.0) -> Scene:
+    """A car turning at constant speed across the bicycle's straight path.
+
+    :param face: the face of the car the bicycle meets (see ``touching_centres``)
+    :param offset: lateral (front) or longitudinal (side) position of that meeting
+    """
     length, width = CAR_SIZE
     direction = 1.0 if run.turn == 'L' else -1.0
     k = direction / run.radius_m
@@ -146,7 +154,7 @@ def _turn_scene(run: TestRun) -> Scene:
         line_y, line_dir, heading = -(0.5 * LANE + 1.0), (1.0, 0.0), 0.0
     s = np.arange(0.0, end + 20.0, 0.01)
     x, y, h = path.pose(s)
-    px, py = touching_centres(x, y, h, CAR_SIZE, heading, BICYCLE, face='front', offset=0.0)
+    px, py = touching_centres(x, y, h, CAR_SIZE, heading, BICYCLE, face=face, offset=offset)
     g = line_dir[0] * (py - line_y)
     i = int(np.flatnonzero(np.sign(g[1:]) != np.sign(g[:-1]))[0])
     s_impact = float(s[i] + 0.01 * g[i] / (g[i] - g[i + 1]))
@@ -154,7 +162,7 @@ def _turn_scene(run: TestRun) -> Scene:
     car = Motion(path, SpeedProfile.constant(v_car, s_at_zero=s_impact))
     cx, cy, ch = path.pose(np.array([s_impact]))
     centre = touching_centre((float(cx[0]), float(cy[0]), float(ch[0])), CAR_SIZE, heading,
-                             BICYCLE, face='front', offset=0.0)
+                             BICYCLE, face=face, offset=offset)
     bicycle = Motion(Path.straight(centre, heading), SpeedProfile.constant(run.bicycle_kph * KPH))
     return Scene(car, CAR_SIZE, bicycle, BICYCLE)
 
@@ -171,8 +179,12 @@ def make_run(run: TestRun, *, seed: int = 0, traffic: str = 'right') -> Case:
     """
     if traffic not in ('right', 'left'):
         raise ValueError(f"traffic must be 'right' or 'left', got {traffic!r}")
-    if run.code == 'CBTA':
+    if run.code == 'CBTA' and run.turn == 'L':
         scene, bicycle_x = _turn_scene(run), 0.0
+    elif run.code == 'CBTA':
+        # the same-direction bicycle meets the turning car's right side near its front
+        offset = 0.5 * CAR_SIZE[0] - CBTA_RIGHT_BEHIND_FRONT
+        scene, bicycle_x = _turn_scene(run, 'right', offset), 0.0
     else:
         scene, bicycle_x = _straight_scene(run)
     sampled = sample_scene(scene, max_early=1.0, max_late=0.5)

@@ -10,8 +10,8 @@ integrals of speed). The design puts the two boxes in touch near ``tau = 0``.
 samples both motions on the case grid ``t_k = (k - K) * DT`` placed so that
 ``t = 0`` falls half a step after ``tau_c`` (the boxes overlap at ``t = 0`` and are
 apart at every earlier sample, with a margin of half a step of relative motion either
-side), and checks this on the sampled, rounded values before building the
-:class:`~fcw_ros.core.case.Case`.
+side), and checks this on the sampled, rounded values, with a margin of
+:data:`MARGIN`, before building the :class:`~fcw_ros.core.case.Case`.
 """
 
 from __future__ import annotations
@@ -55,6 +55,9 @@ POSITION_DECIMALS = 4
 """Positions and speeds are written to 0.1 mm and 0.1 mm/s."""
 ANGLE_DECIMALS = 6
 """Yaws are written to 1 micro-radian."""
+MARGIN = 1e-3
+"""Overlap at ``t = 0`` and gap before it are at least this robust (m), see
+:func:`contact_margin_ok`."""
 _SEARCH_START = -6.5
 _SEARCH_END = 0.6
 
@@ -128,9 +131,9 @@ class Path:
         x = np.interp(sq, self.s, self.x)
         y = np.interp(sq, self.s, self.y)
         heading = np.interp(sq, self.s, self.heading)
-        for end, sign in ((0, -1.0), (-1, 1.0)):
-            beyond = (sq < self.s[0]) if sign < 0 else (sq > self.s[-1])
-            if np.any(beyond):
+        if sq.size and (sq.min() < self.s[0] or sq.max() > self.s[-1]):
+            for end in (0, -1):
+                beyond = (sq < self.s[0]) if end == 0 else (sq > self.s[-1])
                 extra = sq[beyond] - self.s[end]
                 x[beyond] = self.x[end] + extra * math.cos(self.heading[end])
                 y[beyond] = self.y[end] + extra * math.sin(self.heading[end])
@@ -271,11 +274,26 @@ def first_contact(scene: Scene, *, start: float = _SEARCH_START,
 
 
 def contact_margin_ok(car: Track, car_size: tuple[float, float], cyclist: Track,
-                      cyclist_size: tuple[float, float]) -> bool:
-    """True if the boxes touch at the last sample and at no earlier one."""
-    hit = boxes_touch(car.x, car.y, car.yaw, car_size, cyclist.x, cyclist.y, cyclist.yaw,
-                      cyclist_size)
-    return bool(hit[-1] and not hit[:-1].any())
+                      cyclist_size: tuple[float, float], *, margin: float = MARGIN) -> bool:
+    """True if the boxes overlap at the last sample and at no earlier one, robustly.
+
+    Robustly means: they still overlap at ``t = 0`` with every box edge moved inwards by
+    ``margin`` (m), and they stay apart at every earlier sample with every edge moved
+    outwards by ``margin``. A grazing contact, whose overlap at ``t = 0`` would be thinner
+    than that, is refused, so that no box test of another implementation can disagree.
+    """
+    def grown(size: tuple[float, float], by: float) -> tuple[float, float]:
+        return (size[0] + 2.0 * by, size[1] + 2.0 * by)
+
+    last = slice(-1, None)
+    hit_now = boxes_touch(car.x[last], car.y[last], car.yaw[last], grown(car_size, -margin),
+                          cyclist.x[last], cyclist.y[last], cyclist.yaw[last],
+                          grown(cyclist_size, -margin))
+    before = slice(None, -1)
+    hit_before = boxes_touch(car.x[before], car.y[before], car.yaw[before],
+                             grown(car_size, margin), cyclist.x[before], cyclist.y[before],
+                             cyclist.yaw[before], grown(cyclist_size, margin))
+    return bool(hit_now[0] and not hit_before.any())
 
 
 def rotate_scene(tracks: Sequence[Track], polygons: Sequence[FloatArray], angle: float,
@@ -361,8 +379,8 @@ def realise(case_id: str, scenario: str, sampled: Sampled, *,
             mirror: bool = False, meta: Mapping[str, Any] | None = None) -> Case | None:
     """Move a sampled scene into the world frame, round it and build the validated case.
 
-    None if, after rounding, the boxes do not touch at ``t = 0`` only (never seen in
-    practice; the caller then draws another design).
+    None if, after rounding, the boxes do not overlap at ``t = 0`` only, with the margin of
+    :func:`contact_margin_ok` (a grazing contact); the caller then draws another design.
 
     :param case_id: id of the case
     :param scenario: its label

@@ -23,7 +23,7 @@ labels follow the mirrored trajectories (TL <-> TR), CN and CF keep theirs.
 from __future__ import annotations
 
 from collections.abc import Callable, Iterator, Mapping
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 import math
 from typing import Any
 
@@ -130,7 +130,6 @@ class _Draw:
     scene: Scene
     meta: dict[str, Any]
     place_occluders: Callable[[Sampled, Obstacles], None] | None = None
-    extra: dict[str, Any] = field(default_factory=dict)
 
 
 def scenario_counts(count: int, mix: Mapping[str, float] = SCENARIO_MIX) -> dict[str, int]:
@@ -334,7 +333,7 @@ def _crossing_occluders(c: _Common, road: Path, from_side: float, kind: str
 
 
 def _design_longitudinal(c: _Common) -> _Draw:
-    length, width = c.car_size
+    width = c.car_size[1]
     for _ in range(20):
         if c.car_speed >= c.cyclist_speed + 3.0:
             break
@@ -360,7 +359,7 @@ def _design_longitudinal(c: _Common) -> _Draw:
 
 
 def _design_other(c: _Common, subtype: str) -> _Draw:
-    length, width = c.car_size
+    width = c.car_size[1]
     if subtype == 'head_on':
         kappa = c.road_curvature()
         car, extra, brake_tau = _straight_car(c, kappa)
@@ -439,17 +438,25 @@ def _design_turn(c: _Common, scenario: str, subtype: str) -> _Draw | None:
     direction = 1.0 if scenario == 'TL' else -1.0
     path, radius, end = _turn_path(c, direction)
     end_x, end_y, _ = path.pose(np.array([end]))
-    occluder_key = ''
+    occluder_key = {('TL', 'oncoming'): 'TL/oncoming',
+                    ('TR', 'contraflow'): 'TR/contraflow'}.get((scenario, subtype), '')
+    # the obstruction comes first: the cyclist's line must leave room for it
+    kind = _choice(rng, OCCLUDER_SHARES[occluder_key]) if occluder_key else 'none'
     if scenario == 'TL' and subtype == 'oncoming':
-        line_y = 0.5 * w + rng.uniform(0.4 * w, w + 1.0)
+        if kind == 'vehicle':  # riding beside an oncoming car that waits to turn
+            line_y = 0.5 * w + rng.uniform(2.5, w + 1.2)
+        else:
+            line_y = 0.5 * w + rng.uniform(0.4 * w, w + 1.0)
         point, line_dir, heading = (0.0, line_y), (-1.0, 0.0), math.pi
         if rng.random() < 0.2:
             face, offset = 'left', 0.5 * length - rng.uniform(0.0, 1.5)
         else:
             face, offset = 'front', -0.5 * width + rng.uniform(0.05, 0.95) * width
-        occluder_key = 'TL/oncoming'
     elif scenario == 'TR' and subtype in ('same_direction', 'contraflow'):
-        line_y = -(0.5 * w + rng.uniform(0.5, 2.5))
+        # a cycle lane or track beside the road; behind a parking lane or a hedge when
+        # one of those is between them
+        gap = {'parked_car': (2.8, 4.5), 'vegetation': (1.6, 3.0)}.get(kind, (0.5, 2.5))
+        line_y = -(0.5 * w + rng.uniform(*gap))
         if subtype == 'same_direction':
             point, line_dir, heading = (0.0, line_y), (1.0, 0.0), 0.0
             if rng.random() < 0.5:
@@ -462,7 +469,6 @@ def _design_turn(c: _Common, scenario: str, subtype: str) -> _Draw | None:
                 face, offset = 'right', 0.5 * length - rng.uniform(0.0, 1.5)
             else:
                 face, offset = 'front', -0.5 * width + rng.uniform(0.0, 0.6) * width
-            occluder_key = 'TR/contraflow'
     else:  # crossing the road the car turns into, a few metres after the turn
         line_y = float(end_y[0]) + direction * rng.uniform(1.0, 6.0)
         sense = float(rng.choice((-1.0, 1.0)))
@@ -515,8 +521,7 @@ def _design_turn(c: _Common, scenario: str, subtype: str) -> _Draw | None:
         meta['car_speed_kph'] = 0.0
     scene = Scene(car, c.car_size, cyclist, CYCLIST, brake_tau)
     place = None
-    if occluder_key:
-        kind = _choice(rng, OCCLUDER_SHARES[occluder_key])
+    if kind != 'none':
         place = _turn_occluders(c, kind, occluder_key, float(centre[0]), float(end_x[0]),
                                 line_y)
     return _Draw(scene, meta, place)

@@ -80,9 +80,10 @@ def test_contact_agrees_with_shapely_with_a_margin(paper_cases: list[Case]) -> N
         car = shapely_boxes(case, 'car', last_two)
         cyc = shapely_boxes(case, 'cyclist', last_two)
         assert shapely.intersects(car[1], cyc[1]), case.case_id
-        # a real overlap, not a touch: still there with both boxes eroded by 0.05 mm
-        assert shapely.intersects(car[1].buffer(-5e-5), cyc[1].buffer(-5e-5)), case.case_id
-        assert shapely.distance(car[0], cyc[0]) > 1e-4, case.case_id
+        # a real overlap, not a touch: still there with both boxes eroded by 0.4 mm; and a
+        # real gap before (the generator promises 1 mm on every edge)
+        assert shapely.intersects(car[1].buffer(-4e-4), cyc[1].buffer(-4e-4)), case.case_id
+        assert shapely.distance(car[0], cyc[0]) > 1.5e-3, case.case_id
         if i % 10 == 0:
             before = slice(0, case.n_samples - 1)
             hit = shapely.intersects(shapely_boxes(case, 'car', before),
