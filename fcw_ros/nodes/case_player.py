@@ -1,0 +1,327 @@
+# Copyright 2026 The fcw_ros Authors
+# SPDX-License-Identifier: Apache-2.0
+"""The ``case_player`` node: publishes one ``fcw_msgs/Scenario`` per case.
+
+Cases come from a case file (fcw-case/1 JSON Lines, ``.jsonl`` / ``.jsonl.gz``), from a
+bag (a rosbag2 directory or an ``.mcap`` file: the ``/fcw/scenario`` topic of a bag the
+evaluator recorded, or a pose-level bag of car and cyclist ``PoseStamped``), or, inside
+the ``sweep``, from :meth:`CasePlayerNode.play`. Bad cases are logged (case id and field)
+and left out.
+
+The player waits until the graph is ready (``min_subscribers`` matched subscriptions on
+``/fcw/scenario`` and, with ``wait_for_graph``, a publisher and a subscriber on every
+downstream /fcw topic), then publishes, keeping at most ``max_in_flight`` cases without
+an answer on ``/fcw/outcomes`` (0: all at once; the topic depth must then hold them all).
+With ``publish_poses`` it also plays every case step by step for live viewers: car and
+cyclist ``geometry_msgs/PoseStamped`` and ``/clock``, at ``playback_rate`` times real time.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+import math
+import os
+from pathlib import Path
+import time
+from typing import Any
+
+from geometry_msgs.msg import PoseStamped
+from rclpy.qos import QoSProfile
+from rclpy.task import Future
+from rosgraph_msgs.msg import Clock
+
+from fcw_ros.core.case import Case, DT
+from fcw_ros.core.errors import FcwError, FormatError, ParameterError
+from fcw_ros.io.bag import read_scenarios
+from fcw_ros.io.messages import case_to_scenario, peek_case_id
+from fcw_ros.nodes.common import (BRAKE_COMMANDS_TOPIC, DEFAULT_QOS_DEPTH, DETECTIONS_TOPIC,
+                                  finite, OUTCOMES_TOPIC, Param, pipeline_qos,
+                                  QOS_DEPTH_DESCRIPTION, run_node, SCENARIO_TOPIC,
+                                  ValidatedNode, WARNINGS_TOPIC)
+from fcw_msgs.msg import Outcomes, Scenario
+
+__all__ = ['CasePlayerNode', 'load_case_source', 'main']
+
+CAR_POSE_TOPIC = '/car/pose'
+CYCLIST_POSE_TOPIC = '/cyclist/pose'
+"""The pose topics (the defaults of the pose-bag importer, so a recording re-imports)."""
+
+
+def load_case_source(path: str | os.PathLike[str]) -> Any:
+    """Read cases from a case file or a bag.
+
+    :param path: ``.jsonl`` / ``.jsonl.gz`` case file, rosbag2 directory or ``.mcap`` file
+        (its ``/fcw/scenario`` topic, else a pose-level bag of one case)
+    :returns: a :class:`fcw_ros.io.cases.LoadResult`
+    :raises FormatError: when the path cannot be read at all
+    """
+    from fcw_ros.io.cases import load_cases  # noqa: PLC0415
+
+    path = Path(path)
+    name = path.name.lower()
+    if path.is_dir() or name.endswith('.mcap'):
+        result = read_scenarios(path)
+        if not result.cases and not result.errors:
+            from fcw_ros.io.pose_bag import load_pose_bag  # noqa: PLC0415
+            result = load_pose_bag(path)
+        return result
+    if not path.exists():
+        raise FormatError(str(path), 'no such file')
+    return load_cases(path)
+
+
+def _positive(name: str) -> Callable[[float], float]:
+    return lambda v: finite(name, v, minimum=0.0, strict=True)
+
+
+def _non_negative(name: str) -> Callable[[float], float]:
+    return lambda v: finite(name, v, minimum=0.0)
+
+
+def _count(name: str) -> Callable[[int], int]:
+    def check(value: int) -> int:
+        if int(value) < 0:
+            raise ParameterError(name, f'must be >= 0, got {value}')
+        return int(value)
+    return check
+
+
+PLAYER_PARAMS = (
+    Param('cases_file', '', "Case file (fcw-case/1 .jsonl or .jsonl.gz) to play; '' for none.",
+          read_only=True),
+    Param('bag_file', '', 'Bag to play (rosbag2 directory or .mcap): its /fcw/scenario topic, '
+          "or a pose-level bag; '' for none.", read_only=True),
+    Param('source', '', "Label of the data in the scenario messages ('' = the file name).",
+          read_only=True),
+    Param('frame_id', 'map', 'World frame of the published poses.', read_only=True),
+    Param('min_subscribers', 3, 'Matched subscriptions on /fcw/scenario to wait for before '
+          'publishing (sensor, driver_model, evaluator).', check=_count('min_subscribers'),
+          int_range=(0, 1000)),
+    Param('wait_for_graph', True, 'Also wait for a publisher and a subscriber on every '
+          'downstream /fcw topic.'),
+    Param('wait_timeout_s', 30.0, 'Give up (error, nothing published) when the graph is not '
+          'ready after this long (s); 0 waits forever.', check=_non_negative('wait_timeout_s'),
+          float_range=(0.0, 3600.0)),
+    Param('settle_s', 0.5, 'Extra wait once the graph looks ready, for the other processes '
+          'to match their own endpoints (s).', check=_non_negative('settle_s'),
+          float_range=(0.0, 60.0)),
+    Param('max_in_flight', 64, 'Most cases published without an answer on /fcw/outcomes; 0 '
+          'publishes every case at once.', check=_count('max_in_flight'),
+          int_range=(0, 1_000_000)),
+    Param('publish_poses', False, 'Play every case step by step for live viewers: car and '
+          f'cyclist PoseStamped ({CAR_POSE_TOPIC}, {CYCLIST_POSE_TOPIC}) and /clock.'),
+    Param('playback_rate', 1.0, 'Speed of the pose playback relative to real time.',
+          check=_positive('playback_rate'), float_range=(0.0, 1000.0), constraints='> 0'),
+    Param('shutdown_when_done', False, 'Stop once every case has been answered on '
+          '/fcw/outcomes.', read_only=True),
+    Param('qos_depth', DEFAULT_QOS_DEPTH, QOS_DEPTH_DESCRIPTION, read_only=True,
+          int_range=(1, 1_000_000)),
+)
+
+
+def _quaternion_z(yaw: float) -> tuple[float, float]:
+    return math.sin(0.5 * yaw), math.cos(0.5 * yaw)
+
+
+class CasePlayerNode(ValidatedNode):
+    """Plays cases as scenario messages, with flow control on the outcomes.
+
+    :param node_name: node name (default ``case_player``)
+    :param kwargs: passed to :class:`rclpy.node.Node`
+    :raises FormatError: when ``cases_file`` / ``bag_file`` cannot be read
+    """
+
+    def __init__(self, node_name: str = 'case_player', **kwargs: Any):
+        super().__init__(node_name, PLAYER_PARAMS, **kwargs)
+        p = self.p
+        self.qos = pipeline_qos(p['qos_depth'])
+        self.publisher = self.create_publisher(Scenario, SCENARIO_TOPIC, self.qos)
+        self.outcome_subscription = self.create_subscription(
+            Outcomes, OUTCOMES_TOPIC, self.on_outcomes, self.qos, raw=True)
+        self.cases: list[Case] = []
+        self.source = ''
+        self.done = Future()
+        self.published = 0
+        self.answered = 0
+        self.failed = False
+        self._outstanding: set[str] = set()
+        self._ready: Callable[[], bool] | None = None
+        self._playing = False
+        self._ready_since: float | None = None
+        self._wait_start = time.monotonic()
+        self._pose_publishers: tuple[Any, Any, Any] | None = None
+        self._pose_timer: Any = None
+        self._pose_case: Case | None = None
+        self._pose_step = 0
+        self._clock_ns = 0
+        if p['publish_poses']:
+            viewer_qos = QoSProfile(depth=100)
+            self._pose_publishers = (
+                self.create_publisher(PoseStamped, CAR_POSE_TOPIC, viewer_qos),
+                self.create_publisher(PoseStamped, CYCLIST_POSE_TOPIC, viewer_qos),
+                self.create_publisher(Clock, '/clock', viewer_qos))
+        files = [name for name in ('cases_file', 'bag_file') if p[name]]
+        if len(files) == 2:
+            raise ParameterError('bag_file', 'set either cases_file or bag_file, not both')
+        if files:
+            path = p[files[0]]
+            result = load_case_source(path)
+            for error in result.errors:
+                self.get_logger().error(f'skipping bad case: {error}')
+            self.play(result.cases, source=p['source'] or Path(path).name)
+        self._timer = self.create_timer(0.05, self._tick)
+
+    # ------------------------------------------------------------------ control
+
+    def play(self, cases: Sequence[Case], *, source: str = '',
+             ready: Callable[[], bool] | None = None) -> Future:
+        """Publish these cases as soon as the graph is ready.
+
+        :param cases: the cases, published in this order (``index`` / ``count`` accordingly)
+        :param source: the ``source`` label of the messages
+        :param ready: optional readiness test replacing the subscriber checks (the sweep
+            passes one that looks at every publisher of the graph it built)
+        :returns: :attr:`done`, completed when every case has been answered
+        """
+        self.cases = list(cases)
+        self.source = source
+        self._ready = ready
+        self._playing = True
+        self._wait_start = time.monotonic()
+        if not self.cases and not self.done.done():
+            self.done.set_result(0)
+        return self.done
+
+    def graph_ready(self) -> bool:
+        """Whether the subscribers the player waits for are there."""
+        if self._ready is not None:
+            return self._ready()
+        if self.publisher.get_subscription_count() < self.p['min_subscribers']:
+            return False
+        if self.p['wait_for_graph']:
+            for topic in (DETECTIONS_TOPIC, WARNINGS_TOPIC, BRAKE_COMMANDS_TOPIC):
+                if self.count_publishers(topic) < 1 or self.count_subscribers(topic) < 1:
+                    return False
+        return True
+
+    def _tick(self) -> None:
+        if not self._playing or self.failed or self.published >= len(self.cases):
+            return
+        if self.published == 0 and self._ready_since is None:
+            if not self.graph_ready():
+                timeout = self.p['wait_timeout_s']
+                if timeout > 0 and time.monotonic() - self._wait_start > timeout:
+                    self.failed = True
+                    self.get_logger().error(
+                        f'graph not ready after {timeout:g} s: '
+                        f'{self.publisher.get_subscription_count()} subscriber(s) on '
+                        f'{SCENARIO_TOPIC}, need {self.p["min_subscribers"]}; nothing published')
+                    if not self.done.done():
+                        self.done.set_result(0)
+                return
+            self._ready_since = time.monotonic()
+        settle = 0.0 if self._ready is not None else self.p['settle_s']
+        if time.monotonic() - (self._ready_since or 0.0) < settle:
+            return
+        self._fill()
+
+    def _fill(self) -> None:
+        limit = self.p['max_in_flight']
+        while self.published < len(self.cases) and self._pose_case is None and (
+                limit == 0 or len(self._outstanding) < limit):
+            self._publish(self.published)
+
+    def _publish(self, index: int) -> None:
+        case = self.cases[index]
+        msg = case_to_scenario(case, index=index, count=len(self.cases), source=self.source,
+                               frame_id=self.p['frame_id'], stamp=self.stamp())
+        self._outstanding.add(case.case_id)
+        self.published += 1
+        self.publisher.publish(msg)
+        if self._pose_publishers is not None:
+            self._start_poses(case)
+
+    def on_outcomes(self, raw: bytes) -> None:
+        """An answer for one case (only its id is read): free a slot, publish the next."""
+        try:
+            case_id = peek_case_id(raw)
+        except ValueError:
+            return
+        if case_id not in self._outstanding:
+            return
+        self._outstanding.discard(case_id)
+        self.answered += 1
+        if self.answered >= len(self.cases):
+            if not self.done.done():
+                self.done.set_result(self.answered)
+            return
+        if self._ready_since is not None or self._ready is not None:
+            self._fill()
+
+    # ------------------------------------------------------------------ poses
+
+    def _start_poses(self, case: Case) -> None:
+        self._pose_case = case
+        self._pose_step = 0
+        period = DT / self.p['playback_rate']
+        self._pose_timer = self.create_timer(period, self._pose_tick)
+
+    def _pose_tick(self) -> None:
+        case = self._pose_case
+        assert self._pose_publishers is not None
+        if case is None:
+            return
+        k = self._pose_step
+        if k >= case.n_samples:
+            self.destroy_timer(self._pose_timer)
+            self._pose_timer = None
+            self._pose_case = None
+            self._fill()
+            return
+        car_pub, cyc_pub, clock_pub = self._pose_publishers
+        self._clock_ns += int(round(DT * 1e9))
+        sec, nanosec = divmod(self._clock_ns, 1_000_000_000)
+        clock = Clock()
+        clock.clock.sec, clock.clock.nanosec = sec, nanosec
+        clock_pub.publish(clock)
+        for agent, pub in ((case.car, car_pub), (case.cyclist, cyc_pub)):
+            pose = PoseStamped()
+            pose.header.frame_id = self.p['frame_id']
+            pose.header.stamp = clock.clock
+            pose.pose.position.x = float(agent.track.x[k])
+            pose.pose.position.y = float(agent.track.y[k])
+            z, w = _quaternion_z(float(agent.track.yaw[k]))
+            pose.pose.orientation.z, pose.pose.orientation.w = z, w
+            pub.publish(pose)
+        self._pose_step += 1
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Run the case player (``ros2 run fcw_ros case_player --ros-args -p cases_file:=...``).
+
+    With ``shutdown_when_done`` the process exits once every case has been answered
+    (exit code 1 when the graph never became ready).
+    """
+    state: dict[str, Any] = {}
+
+    def factory(**kwargs: Any) -> CasePlayerNode:
+        node = CasePlayerNode(**kwargs)
+        state['node'] = node
+        return node
+
+    def until_done(node: Any) -> Future:
+        return node.done if node.p['shutdown_when_done'] else Future()
+
+    try:
+        code = run_node(factory, argv, until_done=until_done)
+    except FcwError as exc:
+        print(f'error: {exc}')
+        return 2
+    node = state.get('node')
+    if code == 0 and node is not None and node.failed:
+        return 1
+    return code
+
+
+if __name__ == '__main__':
+    raise SystemExit(main())

@@ -1,0 +1,317 @@
+# Copyright 2026 The fcw_ros Authors
+# SPDX-License-Identifier: Apache-2.0
+"""What every node of the graph shares: topics, QoS, validated parameters, ``main()``.
+
+Parameters are declared with a :class:`~rcl_interfaces.msg.ParameterDescriptor`
+(description, range, read-only flag) and checked by an ``on_set_parameters`` callback
+that reuses the core's validators: an invalid value (from ``--ros-args -p``, a
+``--params-file`` or a later ``set_parameters``) is refused with the core's message,
+which names the parameter. Nodes read their current values from :attr:`ValidatedNode.p`,
+refreshed after every successful change.
+"""
+
+from __future__ import annotations
+
+from collections import OrderedDict
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass
+import math
+import signal
+import sys
+import threading
+from typing import Any, Generic, TypeVar
+
+from rcl_interfaces.msg import (FloatingPointRange, IntegerRange, ParameterDescriptor,
+                                SetParametersResult)
+import rclpy
+from rclpy.context import Context
+from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from rclpy.exceptions import InvalidParameterTypeException, InvalidParameterValueException
+from rclpy.node import Node
+from rclpy.parameter import Parameter
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+from rclpy.signals import SignalHandlerOptions
+
+from fcw_ros.core.errors import FcwError, ParameterError
+from fcw_ros.io.bag import (BRAKE_COMMANDS_TOPIC, DETECTIONS_TOPIC, OUTCOMES_TOPIC,
+                            SCENARIO_TOPIC, WARNINGS_TOPIC)
+
+__all__ = [
+    'BRAKE_COMMANDS_TOPIC',
+    'DEFAULT_QOS_DEPTH',
+    'DETECTIONS_TOPIC',
+    'OUTCOMES_TOPIC',
+    'SCENARIO_TOPIC',
+    'WARNINGS_TOPIC',
+    'Param',
+    'PendingCases',
+    'StopFlag',
+    'ValidatedNode',
+    'finite',
+    'float_list',
+    'pipeline_qos',
+    'run_node',
+]
+
+DEFAULT_QOS_DEPTH = 10000
+"""History depth of every /fcw topic: more than the cases of the paper sweep (2261), so a
+reliable topic cannot drop a case even when everything is published at once."""
+
+QOS_DEPTH_DESCRIPTION = ('History depth of the reliable /fcw topics (KEEP_LAST). Must be at '
+                         'least the number of cases that can be in flight at once '
+                         '(case_player max_in_flight, or all of them when that is 0).')
+
+
+def pipeline_qos(depth: int = DEFAULT_QOS_DEPTH) -> QoSProfile:
+    """Reliable, volatile, KEEP_LAST(``depth``): the QoS of every /fcw topic.
+
+    :param depth: history depth; at least the number of cases in flight
+    """
+    return QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=int(depth),
+                      reliability=ReliabilityPolicy.RELIABLE,
+                      durability=DurabilityPolicy.VOLATILE)
+
+
+# --------------------------------------------------------------------------- parameters
+
+def _no_check(value: Any) -> Any:
+    return value
+
+
+def float_list(name: str, value: Any, check: Callable[[float, str], float]) -> tuple[float, ...]:
+    """A non-empty list of distinct numbers, each passed through a core validator.
+
+    :raises ParameterError: naming ``name[i]``
+    """
+    values = tuple(value)
+    if not values:
+        raise ParameterError(name, 'must contain at least one value')
+    out = tuple(check(v, f'{name}[{i}]') for i, v in enumerate(values))
+    if len(set(out)) != len(out):
+        raise ParameterError(name, f'contains duplicates: {list(out)}')
+    return out
+
+
+def finite(name: str, value: float, *, minimum: float | None = None,
+           strict: bool = False) -> float:
+    """A finite number, optionally above ``minimum`` (strictly with ``strict``)."""
+    number = float(value)
+    if not math.isfinite(number):
+        raise ParameterError(name, f'must be finite, got {number}')
+    if minimum is not None and (number <= minimum if strict else number < minimum):
+        raise ParameterError(name, f'must be {">" if strict else ">="} {minimum:g}, got '
+                             f'{number:g}')
+    return number
+
+
+@dataclass(frozen=True)
+class Param:
+    """One declared parameter.
+
+    :param name: parameter name
+    :param default: default value (its type is the parameter type)
+    :param description: what it means, with its unit
+    :param check: validator returning the value to use; raises :class:`ParameterError`
+    :param read_only: cannot be changed after start-up
+    :param float_range: ``(from, to)`` for a double (shown in the descriptor)
+    :param int_range: ``(from, to)`` for an integer
+    :param constraints: free text shown as ``additional_constraints``
+    """
+
+    name: str
+    default: Any
+    description: str
+    check: Callable[[Any], Any] = _no_check
+    read_only: bool = False
+    float_range: tuple[float, float] | None = None
+    int_range: tuple[int, int] | None = None
+    constraints: str = ''
+
+    def descriptor(self) -> ParameterDescriptor:
+        desc = ParameterDescriptor(name=self.name, description=self.description,
+                                   read_only=self.read_only,
+                                   additional_constraints=self.constraints)
+        if self.float_range is not None:
+            desc.floating_point_range = [FloatingPointRange(
+                from_value=float(self.float_range[0]), to_value=float(self.float_range[1]),
+                step=0.0)]
+        if self.int_range is not None:
+            desc.integer_range = [IntegerRange(from_value=int(self.int_range[0]),
+                                               to_value=int(self.int_range[1]), step=1)]
+        return desc
+
+
+class ValidatedNode(Node):
+    """A node whose parameters are declared with descriptors and validated on every set.
+
+    Subclasses pass their :class:`Param` list; the validated values are in :attr:`p`.
+
+    :param node_name: the node name
+    :param params: the parameters to declare
+    :param kwargs: passed to :class:`rclpy.node.Node` (``context``, ``parameter_overrides``,
+        ``namespace``, ...)
+    :raises ParameterError: when a start-up value (override, params file) is invalid
+    """
+
+    def __init__(self, node_name: str, params: Sequence[Param], **kwargs: Any):
+        super().__init__(node_name, **kwargs)
+        self._specs = {spec.name: spec for spec in params}
+        self.p: dict[str, Any] = {}
+        self.add_on_set_parameters_callback(self._validate_parameters)
+        self.add_post_set_parameters_callback(self._store_parameters)
+        for spec in params:
+            try:
+                self.declare_parameter(spec.name, spec.default, spec.descriptor())
+            except (InvalidParameterValueException, InvalidParameterTypeException) as exc:
+                raise ParameterError(spec.name, f'node {node_name!r}: {exc}') from None
+
+    def _validate_parameters(self, params: list[Parameter]) -> SetParametersResult:
+        for param in params:
+            spec = self._specs.get(param.name)
+            if spec is None:
+                continue
+            try:
+                spec.check(param.value)
+            except (ParameterError, TypeError, ValueError) as exc:
+                message = str(exc)
+                self.get_logger().error(f'refused: {message}')
+                return SetParametersResult(successful=False, reason=message)
+        return SetParametersResult(successful=True)
+
+    def _store_parameters(self, params: list[Parameter]) -> None:
+        for param in params:
+            spec = self._specs.get(param.name)
+            if spec is not None:
+                self.p[param.name] = spec.check(param.value)
+                self.on_parameters_changed(param.name)
+
+    def on_parameters_changed(self, name: str) -> None:
+        """Hook called after parameter ``name`` changed (default: nothing)."""
+
+    def stamp(self) -> Any:
+        """The node clock's current time as a ``builtin_interfaces/Time``."""
+        return self.get_clock().now().to_msg()
+
+
+# --------------------------------------------------------------------------- pairing
+
+T = TypeVar('T')
+
+
+class PendingCases(Generic[T]):
+    """Parts of one case that arrive on different topics, joined by case id.
+
+    Each case id collects one value per part name; when every part is there the
+    complete mapping is returned and forgotten. At most ``capacity`` incomplete cases
+    are kept (the oldest is dropped and reported).
+
+    :param parts: the part names, e.g. ``('scenario', 'warnings')``
+    :param capacity: most incomplete cases kept
+    """
+
+    def __init__(self, parts: Sequence[str], capacity: int = 2 * DEFAULT_QOS_DEPTH):
+        self.parts = tuple(parts)
+        self.capacity = int(capacity)
+        self._pending: OrderedDict[str, dict[str, T]] = OrderedDict()
+        self.dropped: list[str] = []
+
+    def add(self, case_id: str, part: str, value: T) -> dict[str, T] | None:
+        """Store one part; return every part of the case once all have arrived."""
+        entry = self._pending.get(case_id)
+        if entry is None:
+            entry = self._pending[case_id] = {}
+            while len(self._pending) > self.capacity:
+                old, _ = self._pending.popitem(last=False)
+                self.dropped.append(old)
+        entry[part] = value
+        if len(entry) == len(self.parts):
+            del self._pending[case_id]
+            return entry
+        return None
+
+    def discard(self, case_id: str) -> None:
+        self._pending.pop(case_id, None)
+
+    def __len__(self) -> int:
+        return len(self._pending)
+
+
+# --------------------------------------------------------------------------- main
+
+class StopFlag:
+    """SIGINT / SIGTERM set a flag instead of raising inside a callback.
+
+    Callbacks are never interrupted half-way (a bag or a CSV row half written); the spin
+    loop checks :attr:`is_set` between callbacks and shuts down cleanly. Only installed in
+    the main thread; restores the previous handlers on :meth:`restore`.
+    """
+
+    def __init__(self) -> None:
+        self._event = threading.Event()
+        self.signal: int | None = None
+        self._previous: dict[int, Any] = {}
+        if threading.current_thread() is threading.main_thread():
+            for sig in (signal.SIGINT, signal.SIGTERM):
+                self._previous[sig] = signal.signal(sig, self._handle)
+
+    def _handle(self, signum: int, frame: Any) -> None:
+        self.signal = signum
+        self._event.set()
+
+    def set(self) -> None:
+        self._event.set()
+
+    def is_set(self) -> bool:
+        return self._event.is_set()
+
+    def restore(self) -> None:
+        for sig, handler in self._previous.items():
+            signal.signal(sig, handler)
+        self._previous = {}
+
+
+def run_node(factory: Callable[..., Node], argv: Sequence[str] | None = None, *,
+             until_done: Callable[[Any], Any] | None = None) -> int:
+    """Thin ``main()`` of a node: init, create, spin until done or SIGINT, clean up.
+
+    :param factory: builds the node (keyword ``context``)
+    :param argv: command line (default ``sys.argv``), may hold ``--ros-args``
+    :param until_done: optional, returns a future; spinning stops when it completes
+    :returns: process exit code (2 for invalid parameters or unreadable input)
+    """
+    args = list(sys.argv if argv is None else argv)
+    context = Context()
+    rclpy.init(args=args, context=context, signal_handler_options=SignalHandlerOptions.NO)
+    stop = StopFlag()
+    node: Node | None = None
+    executor: SingleThreadedExecutor | None = None
+    try:
+        node = factory(context=context)
+        executor = SingleThreadedExecutor(context=context)
+        executor.add_node(node)
+        future = until_done(node) if until_done is not None else None
+        while not stop.is_set() and context.ok() and not (future is not None and future.done()):
+            executor.spin_once(timeout_sec=0.1)
+        return 0
+    except (KeyboardInterrupt, ExternalShutdownException):
+        return 0
+    except FcwError as exc:
+        print(f'error: {exc}', file=sys.stderr)
+        return 2
+    finally:
+        stop.restore()
+        if node is not None:
+            close = getattr(node, 'close', None)
+            if callable(close):
+                close()
+            if executor is not None:
+                executor.remove_node(node)
+            node.destroy_node()
+        if executor is not None:
+            executor.shutdown(timeout_sec=1.0)
+        rclpy.try_shutdown(context=context)
+
+
+def mapping_of(values: Mapping[str, Any]) -> list[Parameter]:
+    """``parameter_overrides`` from a plain mapping (None values are left out)."""
+    return [Parameter(name, value=value) for name, value in values.items() if value is not None]

@@ -1,0 +1,96 @@
+# Copyright 2026 The fcw_ros Authors
+# SPDX-License-Identifier: Apache-2.0
+"""The ``driver_model`` node: per warning and reaction time, the brake command.
+
+Subscribes to ``/fcw/warnings`` and to ``/fcw/scenario`` (the original brake time of the
+case decides ``original_brake_earlier``; the case is kept by id until its warnings come)
+and publishes one ``fcw_msgs/BrakeCommands`` per case on ``/fcw/brake_commands``
+(SPEC.md section 4): for every warning (FOV, trigger) and every configured reaction time,
+:func:`fcw_ros.core.driver.brake_command` gives the onset and whether it applies.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import Any
+
+from fcw_ros.core.case import Case
+from fcw_ros.core.driver import brake_command
+from fcw_ros.core.params import check_decel, check_reaction, DEFAULT_DECEL_MPS2, PAPER_GRID
+from fcw_ros.io.messages import (brake_commands_to_msg, SHARED_SCENARIO_DECODER,
+                                 warnings_from_msg)
+from fcw_ros.nodes.common import (BRAKE_COMMANDS_TOPIC, DEFAULT_QOS_DEPTH, float_list, Param,
+                                  PendingCases, pipeline_qos, QOS_DEPTH_DESCRIPTION, run_node,
+                                  SCENARIO_TOPIC, ValidatedNode, WARNINGS_TOPIC)
+from fcw_msgs.msg import BrakeCommands, Scenario, Warnings
+
+__all__ = ['DriverModelNode', 'main']
+
+DRIVER_PARAMS = (
+    Param('reactions_s', list(PAPER_GRID.reactions_s),
+          'Driver reaction times DR (s): brake onset t_b = t_w + DR.',
+          check=lambda v: float_list('reactions_s', v, check_reaction),
+          constraints='each >= 0, no duplicates'),
+    Param('decel_mps2', DEFAULT_DECEL_MPS2,
+          'Deceleration of the warned driver (m/s^2, positive; 0.8 g by default).',
+          check=lambda v: check_decel(v, 'decel_mps2'), float_range=(0.0, 50.0),
+          constraints='> 0'),
+    Param('frame_id', 'map', 'Frame id of the output header.', read_only=True),
+    Param('qos_depth', DEFAULT_QOS_DEPTH, QOS_DEPTH_DESCRIPTION, read_only=True,
+          int_range=(1, 1_000_000)),
+)
+
+
+class DriverModelNode(ValidatedNode):
+    """Warnings (and the scenario) in, brake commands (one per warning and DR) out.
+
+    :param node_name: node name (default ``driver_model``)
+    :param kwargs: passed to :class:`rclpy.node.Node`
+    """
+
+    def __init__(self, node_name: str = 'driver_model', **kwargs: Any):
+        super().__init__(node_name, DRIVER_PARAMS, **kwargs)
+        qos = pipeline_qos(self.p['qos_depth'])
+        self._pending: PendingCases[Any] = PendingCases(('case', 'warnings'),
+                                                        capacity=2 * self.p['qos_depth'])
+        self.publisher = self.create_publisher(BrakeCommands, BRAKE_COMMANDS_TOPIC, qos)
+        self.scenario_subscription = self.create_subscription(
+            Scenario, SCENARIO_TOPIC, self.on_scenario, qos, raw=True)
+        self.subscription = self.create_subscription(Warnings, WARNINGS_TOPIC,
+                                                     self.on_warnings, qos)
+        self.cases_done = 0
+
+    def on_scenario(self, raw: bytes) -> None:
+        """Keep the case until its warnings arrive (a malformed one is dropped)."""
+        decoded = SHARED_SCENARIO_DECODER.decode(raw, source=SCENARIO_TOPIC)
+        if decoded.case is None:
+            self.get_logger().warning(f'ignoring malformed scenario: {decoded.error}')
+            return
+        self._join(decoded.case.case_id, 'case', decoded.case)
+
+    def on_warnings(self, msg: Warnings) -> None:
+        """Store the warnings of one case (processed once the case is there)."""
+        self._join(msg.case_id, 'warnings', msg)
+
+    def _join(self, case_id: str, part: str, value: Any) -> None:
+        parts = self._pending.add(case_id, part, value)
+        if parts is not None:
+            self._respond(parts['case'], parts['warnings'])
+
+    def _respond(self, case: Case, msg: Warnings) -> None:
+        reactions = self.p['reactions_s']
+        decel = self.p['decel_mps2']
+        commands = [(fov, warning.trigger_ttc_s, brake_command(case, warning, reaction, decel))
+                    for fov, warning in warnings_from_msg(msg) for reaction in reactions]
+        self.publisher.publish(brake_commands_to_msg(case.case_id, commands, stamp=self.stamp(),
+                                                     frame_id=self.p['frame_id']))
+        self.cases_done += 1
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Run the driver model node (``ros2 run fcw_ros driver_model [--ros-args ...]``)."""
+    return run_node(DriverModelNode, argv)
+
+
+if __name__ == '__main__':
+    raise SystemExit(main())

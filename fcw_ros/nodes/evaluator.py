@@ -1,0 +1,321 @@
+# Copyright 2026 The fcw_ros Authors
+# SPDX-License-Identifier: Apache-2.0
+"""The ``evaluator`` node: the outcome of every brake command, the bag and the tables.
+
+Subscribes to ``/fcw/scenario`` (the case is validated and kept by id), ``/fcw/warnings``
+(the warning times of the records) and ``/fcw/brake_commands``; once the three parts of a
+case are there it evaluates every command with the core (SPEC.md sections 5 and 6) and
+publishes one ``fcw_msgs/Outcomes`` per case on ``/fcw/outcomes``. A malformed scenario
+gives an error log naming the case and the field, and an ``Outcomes`` message with
+``valid = false`` and ``error`` set; the graph goes on.
+
+It also records every /fcw topic, as received (serialised CDR), into an MCAP bag in
+rosbag2 layout with the message definitions embedded (``bag_path``), appends the records
+of each case to ``outcomes_csv`` as soon as they are known (flushed, so an interrupted run
+keeps every finished case), and writes ``summary_csv`` when the run is complete and on
+shutdown. :meth:`EvaluatorNode.close` finalises all three; it runs on shutdown and SIGINT.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+from pathlib import Path
+import time
+from typing import Any
+
+from rclpy.serialization import deserialize_message, serialize_message
+from rclpy.task import Future
+
+from fcw_ros.core.case import Case
+from fcw_ros.core.driver import BrakeCommand
+from fcw_ros.core.errors import CaseError, FcwError, FormatError, ParameterError
+from fcw_ros.core.evaluate import make_record, OutcomeRecord
+from fcw_ros.core.outcome import CaseKinematics, evaluate_brake, Outcome
+from fcw_ros.core.results import (OutcomeWriter, read_outcomes_csv, summarize,
+                                  write_outcomes_csv, write_summary_csv)
+from fcw_ros.io.bag import BagRecorder, FCW_TOPICS
+from fcw_ros.io.messages import (brake_commands_from_msg, outcomes_to_msg,
+                                 SHARED_SCENARIO_DECODER, warnings_from_msg)
+from fcw_ros.nodes.common import (BRAKE_COMMANDS_TOPIC, DEFAULT_QOS_DEPTH, DETECTIONS_TOPIC,
+                                  OUTCOMES_TOPIC, Param, PendingCases, pipeline_qos,
+                                  QOS_DEPTH_DESCRIPTION, run_node, SCENARIO_TOPIC,
+                                  ValidatedNode, WARNINGS_TOPIC)
+from fcw_msgs.msg import BrakeCommands, Detections, Outcomes, Scenario, Warnings
+
+__all__ = ['CaseResult', 'EvaluatorNode', 'evaluate_commands', 'main']
+
+
+def _path(name: str) -> Callable[[str], str]:
+    def check(value: str) -> str:
+        if not isinstance(value, str):
+            raise ParameterError(name, 'expected a path string')
+        return value
+    return check
+
+
+EVALUATOR_PARAMS = (
+    Param('bag_path', '', 'Directory of the MCAP bag (rosbag2 layout) recording every /fcw '
+          "topic; it must not exist yet. '' records nothing.", check=_path('bag_path'),
+          read_only=True),
+    Param('outcomes_csv', '', "outcomes.csv written case by case (SPEC 8); '' for none.",
+          check=_path('outcomes_csv'), read_only=True),
+    Param('summary_csv', '', "summary.csv written when the run is complete and on shutdown; "
+          "'' for none.", check=_path('summary_csv'), read_only=True),
+    Param('append', False, 'Continue an existing outcomes_csv (its rows count in the summary) '
+          'instead of replacing it.', read_only=True),
+    Param('sort_on_finish', True, 'When the run is complete, rewrite outcomes_csv in case '
+          'order (the scenario index) if cases finished out of order.', read_only=True),
+    Param('shutdown_when_done', False, 'Finalise bag and tables and stop once every case '
+          'announced by the scenarios (their count) is done.', read_only=True),
+    Param('frame_id', 'map', 'Frame id of the output header.', read_only=True),
+    Param('qos_depth', DEFAULT_QOS_DEPTH, QOS_DEPTH_DESCRIPTION, read_only=True,
+          int_range=(1, 1_000_000)),
+)
+
+
+def evaluate_commands(case: Case, commands: Sequence[BrakeCommand]) -> list[Outcome]:
+    """The outcome of each brake command of one case, in order.
+
+    Each command that applies is evaluated by
+    :meth:`fcw_ros.core.outcome.CaseKinematics.braking_outcomes`, all distinct onsets of a
+    deceleration in one pass (the core guarantees each onset's result is that of
+    :func:`~fcw_ros.core.outcome.evaluate_brake`, whichever onsets are evaluated with it);
+    the others by :func:`~fcw_ros.core.outcome.evaluate_brake` (no effect, with the reason).
+    """
+    outcomes: list[Outcome | None] = [None] * len(commands)
+    by_decel: dict[float, dict[float, list[int]]] = {}
+    for i, command in enumerate(commands):
+        if command.applies and command.brake_time_s is not None and command.decel_mps2 > 0.0:
+            by_decel.setdefault(command.decel_mps2, {}).setdefault(
+                command.brake_time_s, []).append(i)
+        else:
+            outcomes[i] = evaluate_brake(case, command)
+    if by_decel:
+        kinematics = CaseKinematics.of(case)
+        for decel, by_onset in by_decel.items():
+            onsets = sorted(by_onset)
+            for onset, outcome in zip(onsets, kinematics.braking_outcomes(onsets, decel)):
+                for i in by_onset[onset]:
+                    outcomes[i] = outcome
+    return outcomes  # type: ignore[return-value]
+
+
+class CaseResult:
+    """What the evaluator knows of one finished case."""
+
+    __slots__ = ('case_id', 'index', 'count', 'records', 'error')
+
+    def __init__(self, case_id: str, index: int, count: int, records: list[OutcomeRecord],
+                 error: str = ''):
+        self.case_id = case_id
+        self.index = index
+        self.count = count
+        self.records = records
+        self.error = error
+
+    @property
+    def valid(self) -> bool:
+        return not self.error
+
+
+class EvaluatorNode(ValidatedNode):
+    """Scenario, warnings and brake commands in; outcomes, bag and CSV tables out.
+
+    :param node_name: node name (default ``evaluator``)
+    :param on_case: optional callback called with each :class:`CaseResult`
+    :param preloaded: records of an earlier run to count in the summary (e.g. on resume)
+    :param kwargs: passed to :class:`rclpy.node.Node`
+    :raises FormatError: when the bag directory exists already or a table cannot be opened
+    """
+
+    def __init__(self, node_name: str = 'evaluator', *,
+                 on_case: Callable[[CaseResult], None] | None = None,
+                 preloaded: Sequence[OutcomeRecord] = (), **kwargs: Any):
+        super().__init__(node_name, EVALUATOR_PARAMS, **kwargs)
+        p = self.p
+        qos = pipeline_qos(p['qos_depth'])
+        self.on_case = on_case
+        self.results: list[CaseResult] = []
+        self.done = Future()
+        self.expected_count: int | None = None
+        self._finished: set[int] = set()
+        self._pending: PendingCases[Any] = PendingCases(('case', 'warnings', 'commands'),
+                                                        capacity=2 * p['qos_depth'])
+        self._closed = False
+        self._preloaded = list(preloaded)
+        self.bag: BagRecorder | None = None
+        self.writer: OutcomeWriter | None = None
+        if p['outcomes_csv']:
+            path = Path(p['outcomes_csv'])
+            if p['append'] and p['summary_csv'] and path.exists() and not self._preloaded:
+                self._preloaded = read_outcomes_csv(path, allow_truncated=True)
+            self.writer = OutcomeWriter(path, append=p['append'])
+        if p['bag_path']:
+            if Path(p['bag_path']).exists():
+                raise FormatError(p['bag_path'], 'bag directory exists already; choose a new '
+                                  'bag_path')
+            self.bag = BagRecorder(p['bag_path'], FCW_TOPICS, qos_depth=p['qos_depth'])
+        self.publisher = self.create_publisher(Outcomes, OUTCOMES_TOPIC, qos)
+        self._inputs = [
+            self.create_subscription(Scenario, SCENARIO_TOPIC, self.on_scenario, qos, raw=True),
+            self.create_subscription(Warnings, WARNINGS_TOPIC, self.on_warnings, qos, raw=True),
+            self.create_subscription(BrakeCommands, BRAKE_COMMANDS_TOPIC,
+                                     self.on_brake_commands, qos, raw=True),
+        ]
+        if self.bag is not None:
+            self._inputs.append(self.create_subscription(
+                Detections, DETECTIONS_TOPIC, self.on_detections, qos, raw=True))
+
+    # ------------------------------------------------------------------ inputs
+
+    def _record(self, topic: str, raw: bytes) -> None:
+        if self.bag is not None and not self.bag.closed:
+            self.bag.write(topic, raw, time.time_ns())
+
+    def on_detections(self, raw: bytes) -> None:
+        """Record the detections (they are not needed for the outcome)."""
+        self._record(DETECTIONS_TOPIC, raw)
+
+    def on_scenario(self, raw: bytes) -> None:
+        """Record and validate a scenario; answer a malformed one with an invalid outcome."""
+        self._record(SCENARIO_TOPIC, raw)
+        decoded = SHARED_SCENARIO_DECODER.decode(raw, source=SCENARIO_TOPIC)
+        msg, case, exc = decoded.msg, decoded.case, decoded.error
+        self._note_count(int(msg.count))
+        if case is None:
+            assert exc is not None
+            self.get_logger().error(f'invalid scenario: {exc}')
+            self._finish(CaseResult(exc.case_id if exc.case_id != '?' else str(msg.case_id),
+                                    int(msg.index), int(msg.count), [], str(exc)),
+                         scenario=str(msg.scenario), weight=float(msg.weight))
+            return
+        self._join(case.case_id, 'case', (case, int(msg.index), int(msg.count)))
+
+    def on_warnings(self, raw: bytes) -> None:
+        """Record the warnings and keep them for the warning times of the records."""
+        self._record(WARNINGS_TOPIC, raw)
+        msg = deserialize_message(raw, Warnings)
+        self._join(str(msg.case_id), 'warnings', msg)
+
+    def on_brake_commands(self, raw: bytes) -> None:
+        """Record the brake commands; evaluate the case once all its parts are there."""
+        self._record(BRAKE_COMMANDS_TOPIC, raw)
+        msg = deserialize_message(raw, BrakeCommands)
+        self._join(str(msg.case_id), 'commands', msg)
+
+    def _join(self, case_id: str, part: str, value: Any) -> None:
+        parts = self._pending.add(case_id, part, value)
+        if parts is None:
+            return
+        case, index, count = parts['case']
+        try:
+            records = self.evaluate(case, parts['warnings'], parts['commands'])
+        except FcwError as exc:
+            self.get_logger().error(f'case {case_id!r} cannot be evaluated: {exc}')
+            self._finish(CaseResult(case_id, index, count, [], str(exc)),
+                         scenario=case.scenario, weight=case.weight)
+            return
+        self._finish(CaseResult(case_id, index, count, records),
+                     scenario=case.scenario, weight=case.weight)
+
+    # ------------------------------------------------------------------ evaluation
+
+    @staticmethod
+    def evaluate(case: Case, warnings_msg: Warnings, commands_msg: BrakeCommands
+                 ) -> list[OutcomeRecord]:
+        """The records of one case from its warnings and brake commands (message order).
+
+        :raises CaseError: when a command has no matching warning
+        """
+        warnings = {(fov, warning.trigger_ttc_s): warning
+                    for fov, warning in warnings_from_msg(warnings_msg)}
+        commands = brake_commands_from_msg(commands_msg)
+        outcomes = evaluate_commands(case, [command for _, _, command in commands])
+        records = []
+        for (fov, trigger, command), outcome in zip(commands, outcomes):
+            warning = warnings.get((fov, trigger))
+            if warning is None:
+                raise CaseError(case.case_id, 'commands',
+                                f'no warning for FOV {fov:g} deg, trigger {trigger:g} s')
+            records.append(make_record(case, fov, warning, command, outcome))
+        return records
+
+    # ------------------------------------------------------------------ outputs
+
+    def _note_count(self, count: int) -> None:
+        if count > 0 and (self.expected_count is None or count > self.expected_count):
+            self.expected_count = count
+
+    def _finish(self, result: CaseResult, *, scenario: str, weight: float) -> None:
+        msg = outcomes_to_msg(result.case_id, scenario, weight, result.records,
+                              valid=result.valid, error=result.error, stamp=self.stamp(),
+                              frame_id=self.p['frame_id'])
+        raw = serialize_message(msg)
+        self.publisher.publish(raw)
+        self._record(OUTCOMES_TOPIC, raw)
+        if self.writer is not None and result.records:
+            self.writer.write(result.records)
+        self.results.append(result)
+        self._finished.add(result.index)
+        if self.on_case is not None:
+            self.on_case(result)
+        if self.complete and not self.done.done():
+            self.done.set_result(len(self.results))
+            if self.p['shutdown_when_done']:
+                self.close()
+
+    @property
+    def complete(self) -> bool:
+        """True once every case announced by the scenarios (``count``) is done."""
+        return self.expected_count is not None and all(
+            i in self._finished for i in range(self.expected_count))
+
+    @property
+    def pending_cases(self) -> int:
+        """Cases of which some part has arrived but not all."""
+        return len(self._pending)
+
+    def records(self) -> list[OutcomeRecord]:
+        """The records of this run, in the order the cases finished."""
+        return [record for result in self.results for record in result.records]
+
+    def close(self) -> None:
+        """Finalise: close the bag, flush outcomes_csv (sorted if asked), write summary_csv.
+
+        Idempotent; safe to call on shutdown and from a signal path.
+        """
+        if self._closed:
+            return
+        self._closed = True
+        p = self.p
+        try:
+            if self.writer is not None:
+                self.writer.close()
+                order = [r.index for r in self.results]
+                if (p['sort_on_finish'] and self.complete and order != sorted(order)):
+                    ordered = sorted(self.results, key=lambda r: r.index)
+                    write_outcomes_csv(p['outcomes_csv'], [
+                        *self._preloaded, *(rec for r in ordered for rec in r.records)])
+            if p['summary_csv']:
+                records = [*self._preloaded, *self.records()]
+                write_summary_csv(p['summary_csv'], summarize(records))
+        finally:
+            if self.bag is not None:
+                self.bag.close()
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Run the evaluator node (``ros2 run fcw_ros evaluator [--ros-args ...]``).
+
+    With ``shutdown_when_done`` the process exits once the run is complete.
+    """
+    def until_done(node: Any) -> Future:
+        if node.p['shutdown_when_done']:
+            return node.done
+        return Future()
+
+    return run_node(EvaluatorNode, argv, until_done=until_done)
+
+
+if __name__ == '__main__':
+    raise SystemExit(main())

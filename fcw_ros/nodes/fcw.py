@@ -1,0 +1,75 @@
+# Copyright 2026 The fcw_ros Authors
+# SPDX-License-Identifier: Apache-2.0
+"""The ``fcw`` node: per detection series and trigger TTC, the warning (or none).
+
+Subscribes to ``/fcw/detections`` and publishes one ``fcw_msgs/Warnings`` per case on
+``/fcw/warnings`` (SPEC.md section 3): for every FOV of the detections and every
+configured trigger TTC (FOV outer, trigger inner), :func:`fcw_ros.core.fcw.warn` gives the
+warning time and the delay caused by occlusion or the cone.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import Any
+
+from fcw_ros.core.errors import CaseError
+from fcw_ros.core.fcw import warn
+from fcw_ros.core.params import check_trigger, PAPER_GRID
+from fcw_ros.io.messages import detected_from_msg, warnings_to_msg
+from fcw_ros.nodes.common import (DEFAULT_QOS_DEPTH, DETECTIONS_TOPIC, float_list, Param,
+                                  pipeline_qos, QOS_DEPTH_DESCRIPTION, run_node,
+                                  ValidatedNode, WARNINGS_TOPIC)
+from fcw_msgs.msg import Detections, Warnings
+
+__all__ = ['FcwNode', 'main']
+
+FCW_PARAMS = (
+    Param('triggers_s', list(PAPER_GRID.triggers_s),
+          'Trigger times to collision T (s): the warning is due at t = -T, or later if the '
+          'cyclist is not detected then.',
+          check=lambda v: float_list('triggers_s', v, check_trigger),
+          constraints='each > 0, no duplicates'),
+    Param('frame_id', 'map', 'Frame id of the output header.', read_only=True),
+    Param('qos_depth', DEFAULT_QOS_DEPTH, QOS_DEPTH_DESCRIPTION, read_only=True,
+          int_range=(1, 1_000_000)),
+)
+
+
+class FcwNode(ValidatedNode):
+    """Detections in, warnings (one per FOV and trigger TTC) out.
+
+    :param node_name: node name (default ``fcw``)
+    :param kwargs: passed to :class:`rclpy.node.Node`
+    """
+
+    def __init__(self, node_name: str = 'fcw', **kwargs: Any):
+        super().__init__(node_name, FCW_PARAMS, **kwargs)
+        qos = pipeline_qos(self.p['qos_depth'])
+        self.publisher = self.create_publisher(Warnings, WARNINGS_TOPIC, qos)
+        self.subscription = self.create_subscription(Detections, DETECTIONS_TOPIC,
+                                                     self.on_detections, qos)
+        self.cases_done = 0
+
+    def on_detections(self, msg: Detections) -> None:
+        """Warn for every FOV x trigger of one case and publish."""
+        try:
+            t, series = detected_from_msg(msg)
+        except CaseError as exc:
+            self.get_logger().error(f'skipping malformed detections: {exc}')
+            return
+        triggers = self.p['triggers_s']
+        warnings = [(fov, warn(t, detected, trigger))
+                    for fov, detected in series for trigger in triggers]
+        self.publisher.publish(warnings_to_msg(msg.case_id, warnings, stamp=self.stamp(),
+                                               frame_id=self.p['frame_id']))
+        self.cases_done += 1
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Run the fcw node (``ros2 run fcw_ros fcw [--ros-args ...]``)."""
+    return run_node(FcwNode, argv)
+
+
+if __name__ == '__main__':
+    raise SystemExit(main())

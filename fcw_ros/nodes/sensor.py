@@ -1,0 +1,104 @@
+# Copyright 2026 The fcw_ros Authors
+# SPDX-License-Identifier: Apache-2.0
+"""The ``sensor`` node: per scenario, the detection series of every configured FOV.
+
+Subscribes to ``/fcw/scenario`` (serialised; decoded by the process-wide
+:data:`~fcw_ros.io.messages.SHARED_SCENARIO_DECODER`) and publishes one ``fcw_msgs/Detections`` per case on
+``/fcw/detections`` (SPEC.md section 2), computed by
+:func:`fcw_ros.core.sensor.detect_many` (the line of sight once for all FOVs). A malformed
+scenario is logged with its case id and field, and skipped.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import Any
+
+from fcw_ros.core.params import (check_fov, DEFAULT_RANGE_M, PAPER_GRID, SensorParams,
+                                 VISIBILITIES)
+from fcw_ros.core.sensor import detect_many
+from fcw_ros.io.messages import detections_to_msg, SHARED_SCENARIO_DECODER
+from fcw_ros.nodes.common import (DEFAULT_QOS_DEPTH, DETECTIONS_TOPIC, finite, float_list,
+                                  Param, pipeline_qos, QOS_DEPTH_DESCRIPTION, run_node,
+                                  SCENARIO_TOPIC, ValidatedNode)
+from fcw_msgs.msg import Detections, Scenario
+
+__all__ = ['SensorNode', 'main']
+
+
+def _visibility(value: str) -> str:
+    SensorParams(90.0, visibility=value).validate()
+    return value
+
+
+def _range(value: float) -> float:
+    SensorParams(90.0, range_m=value).validate()
+    return float(value)
+
+
+SENSOR_PARAMS = (
+    Param('fovs_deg', list(PAPER_GRID.fovs_deg),
+          'Half-angles of the detection cone (deg), one detection series each: 50 means a '
+          '100 deg cone.', check=lambda v: float_list('fovs_deg', v, check_fov),
+          constraints='each in (0, 180], no duplicates'),
+    Param('range_m', DEFAULT_RANGE_M, 'Sensor range (m).', check=_range,
+          float_range=(0.0, 1000.0), constraints='> 0'),
+    Param('mount_x', 0.0, 'Sensor position forward of the car centre (m, car frame).',
+          check=lambda v: finite('mount_x', v), float_range=(-20.0, 20.0)),
+    Param('mount_y', 0.0, 'Sensor position left of the car centre (m, car frame).',
+          check=lambda v: finite('mount_y', v), float_range=(-20.0, 20.0)),
+    Param('visibility', 'centre',
+          "'centre': the cyclist's centre must be seen; 'any_point': the centre or any "
+          'corner of its box.', check=_visibility, constraints=' | '.join(VISIBILITIES)),
+    Param('frame_id', 'map', 'Frame id of the output header.', read_only=True),
+    Param('qos_depth', DEFAULT_QOS_DEPTH, QOS_DEPTH_DESCRIPTION, read_only=True,
+          int_range=(1, 1_000_000)),
+)
+
+
+class SensorNode(ValidatedNode):
+    """Scenario in, detection series (one per FOV) out.
+
+    :param node_name: node name (default ``sensor``)
+    :param kwargs: passed to :class:`rclpy.node.Node` (``context``, ``parameter_overrides``)
+    """
+
+    def __init__(self, node_name: str = 'sensor', **kwargs: Any):
+        super().__init__(node_name, SENSOR_PARAMS, **kwargs)
+        qos = pipeline_qos(self.p['qos_depth'])
+        self.publisher = self.create_publisher(Detections, DETECTIONS_TOPIC, qos)
+        self.subscription = self.create_subscription(Scenario, SCENARIO_TOPIC,
+                                                     self.on_scenario, qos, raw=True)
+        self.cases_done = 0
+        self.skipped: list[str] = []
+
+    @property
+    def fovs_deg(self) -> Sequence[float]:
+        return self.p['fovs_deg']
+
+    def on_scenario(self, raw: bytes) -> None:
+        """Detect the cyclist in one (serialised) scenario and publish the series."""
+        decoded = SHARED_SCENARIO_DECODER.decode(raw, source=SCENARIO_TOPIC)
+        case = decoded.case
+        if case is None:
+            assert decoded.error is not None
+            self.get_logger().error(f'skipping malformed scenario: {decoded.error}')
+            self.skipped.append(decoded.error.case_id)
+            return
+        p = self.p
+        series = detect_many(case, p['fovs_deg'], range_m=p['range_m'], mount_x=p['mount_x'],
+                             mount_y=p['mount_y'], visibility=p['visibility'])
+        self.publisher.publish(detections_to_msg(
+            case.case_id, case.t, series, range_m=p['range_m'], mount_x=p['mount_x'],
+            mount_y=p['mount_y'], visibility=p['visibility'], stamp=self.stamp(),
+            frame_id=p['frame_id']))
+        self.cases_done += 1
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Run the sensor node (``ros2 run fcw_ros sensor [--ros-args ...]``)."""
+    return run_node(SensorNode, argv)
+
+
+if __name__ == '__main__':
+    raise SystemExit(main())

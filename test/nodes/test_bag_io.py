@@ -1,0 +1,137 @@
+# Copyright 2026 The fcw_ros Authors
+# SPDX-License-Identifier: Apache-2.0
+"""MCAP bags in rosbag2 layout: read back by two independent readers, definitions inside."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+import shutil
+
+import numpy as np
+import pytest
+
+pytest.importorskip('rclpy')
+from mcap.reader import make_reader  # noqa: E402
+from mcap_ros2.decoder import DecoderFactory  # noqa: E402
+from rclpy.serialization import serialize_message  # noqa: E402
+from rosbags.highlevel import AnyReader  # noqa: E402
+
+import fcw_msgs  # noqa: E402
+from fcw_ros.core.errors import FormatError  # noqa: E402
+from fcw_ros.core.evaluate import evaluate_case  # noqa: E402
+from fcw_ros.io import bag as bagio  # noqa: E402
+from fcw_ros.io.messages import case_to_scenario, outcomes_to_msg  # noqa: E402
+from nodes_helpers import SMALL_GRID, small_cases  # noqa: E402
+
+
+def _write_mixed_bag(path: Path) -> tuple[list, list]:
+    cases = small_cases(4)
+    records = [evaluate_case(c, SMALL_GRID) for c in cases]
+    with bagio.BagRecorder(path) as bag:
+        for i, (case, recs) in enumerate(zip(cases, records)):
+            bag.write(bagio.SCENARIO_TOPIC, serialize_message(
+                case_to_scenario(case, index=i, count=len(cases))), 1000 + 10 * i)
+            bag.write(bagio.OUTCOMES_TOPIC, serialize_message(
+                outcomes_to_msg(case.case_id, case.scenario, case.weight, recs)), 1005 + 10 * i)
+        assert bag.counts[bagio.SCENARIO_TOPIC] == 4
+    return cases, records
+
+
+def test_rosbags_anyreader_reads_messages_with_embedded_definitions(tmp_path: Path) -> None:
+    cases, records = _write_mixed_bag(tmp_path / 'bag')
+    assert (tmp_path / 'bag' / 'metadata.yaml').is_file()
+    with AnyReader([tmp_path / 'bag']) as reader:
+        topics = {c.topic: c for c in reader.connections}
+        assert set(topics) == set(bagio.FCW_TOPICS)
+        for topic, conn in topics.items():
+            assert conn.msgtype == bagio.FCW_TOPICS[topic]
+            assert 'MSG: std_msgs/Header' in conn.msgdef.data
+        # AnyReader builds its types from the bag alone
+        assert 'fcw_msgs/msg/Scenario' in reader.typestore.fielddefs
+        scen = [reader.deserialize(raw, conn.msgtype) for conn, _, raw in
+                reader.messages(connections=[topics[bagio.SCENARIO_TOPIC]])]
+        outs = [reader.deserialize(raw, conn.msgtype) for conn, _, raw in
+                reader.messages(connections=[topics[bagio.OUTCOMES_TOPIC]])]
+    assert [m.case_id for m in scen] == [c.case_id for c in cases]
+    np.testing.assert_array_equal(scen[2].cyclist.x, cases[2].cyclist.track.x)
+    assert [m.index for m in scen] == [0, 1, 2, 3]
+    assert list(outs[1].outcome) == [r.outcome for r in records[1]]
+    np.testing.assert_array_equal(outs[1].impact_speed, [r.impact_speed_mps for r in records[1]])
+
+
+def test_mcap_reader_with_ros2_decoder(tmp_path: Path) -> None:
+    cases, records = _write_mixed_bag(tmp_path / 'bag')
+    with open(tmp_path / 'bag' / 'bag.mcap', 'rb') as handle:
+        reader = make_reader(handle, decoder_factories=[DecoderFactory()])
+        summary = reader.get_summary()
+        assert summary is not None
+        schemas = {s.name: s for s in summary.schemas.values()}
+        assert {c.message_encoding for c in summary.channels.values()} == {'cdr'}
+        for name in bagio.FCW_TOPICS.values():
+            assert schemas[name].encoding == 'ros2msg'
+            assert schemas[name].data.decode().strip()
+        decoded = list(reader.iter_decoded_messages(topics=[bagio.OUTCOMES_TOPIC]))
+    assert [d.decoded_message.case_id for d in decoded] == [c.case_id for c in cases]
+    last = decoded[-1].decoded_message
+    assert list(last.reason) == [r.reason for r in records[-1]]
+    assert list(last.speed_reduction) == [r.speed_reduction_mps for r in records[-1]]
+    assert [d.message.log_time for d in decoded] == [1005, 1015, 1025, 1035]
+
+
+def test_definitions_hash_like_ros(tmp_path: Path) -> None:
+    """The type hash in the bag equals the one rosidl computed for the installed fcw_msgs."""
+    share = Path(fcw_msgs.__file__).resolve().parents[4] / 'share' / 'fcw_msgs' / 'msg'
+    if not (share / 'Scenario.json').exists():
+        pytest.skip('installed fcw_msgs has no type description JSON')
+    store = bagio.fcw_typestore()
+    for name in ('Scenario', 'Detections', 'Warnings', 'BrakeCommands', 'Outcomes'):
+        desc = json.loads((share / f'{name}.json').read_text())
+        ros_hash = next(h['hash_string'] for h in desc['type_hashes']
+                        if h['type_name'] == f'fcw_msgs/msg/{name}')
+        assert store.hash_rihs01(f'fcw_msgs/msg/{name}') == ros_hash
+
+
+def test_read_scenarios_from_directory_and_bare_mcap(tmp_path: Path) -> None:
+    cases = small_cases(5)
+    assert bagio.write_scenario_bag(tmp_path / 'scen', cases, source='unit') == 5
+    for where in (tmp_path / 'scen', tmp_path / 'scen' / 'scen.mcap'):
+        result = bagio.read_scenarios(where)
+        assert result.errors == []
+        assert [c.case_id for c in result.cases] == [c.case_id for c in cases]
+        assert [evaluate_case(c, SMALL_GRID) for c in result.cases] == \
+            [evaluate_case(c, SMALL_GRID) for c in cases]
+    # a copy of the .mcap file alone (as shipped in bags/) reads the same
+    shutil.copy(tmp_path / 'scen' / 'scen.mcap', tmp_path / 'alone.mcap')
+    assert len(bagio.read_scenarios(tmp_path / 'alone.mcap').cases) == 5
+
+
+def test_bad_scenarios_in_a_bag_are_reported_not_fatal(tmp_path: Path) -> None:
+    cases = small_cases(3)
+    with bagio.BagRecorder(tmp_path / 'b', {bagio.SCENARIO_TOPIC: 'fcw_msgs/msg/Scenario'}) as bag:
+        for i, case in enumerate([cases[0], cases[1], cases[0]]):
+            msg = case_to_scenario(case, index=i, count=3)
+            if i == 1:
+                msg.cyclist.yaw = msg.cyclist.yaw[:10]
+            bag.write(bagio.SCENARIO_TOPIC, serialize_message(msg), i)
+    result = bagio.read_scenarios(tmp_path / 'b')
+    assert [c.case_id for c in result.cases] == [cases[0].case_id]
+    assert [(e.case_id, e.field) for e in result.errors] == [
+        (cases[1].case_id, 'cyclist.track.yaw'), (cases[0].case_id, 'case_id')]
+
+
+def test_recorder_refuses_misuse(tmp_path: Path) -> None:
+    bag = bagio.BagRecorder(tmp_path / 'b', {bagio.SCENARIO_TOPIC: 'fcw_msgs/msg/Scenario'})
+    with pytest.raises(FormatError, match='not recorded'):
+        bag.write(bagio.OUTCOMES_TOPIC, b'', 0)
+    bag.close()
+    bag.close()
+    with pytest.raises(FormatError, match='closed'):
+        bag.write(bagio.SCENARIO_TOPIC, b'', 0)
+    with pytest.raises(Exception, match='exists'):
+        bagio.BagRecorder(tmp_path / 'b')
+    with pytest.raises(FormatError, match='no such bag'):
+        list(bagio.iter_bag_messages(tmp_path / 'missing.mcap'))
+    (tmp_path / 'garbage.mcap').write_bytes(b'not an mcap file')
+    with pytest.raises(FormatError, match='cannot read bag'):
+        list(bagio.iter_bag_messages(tmp_path / 'garbage.mcap'))

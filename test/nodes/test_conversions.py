@@ -1,0 +1,195 @@
+# Copyright 2026 The fcw_ros Authors
+# SPDX-License-Identifier: Apache-2.0
+"""Core objects <-> fcw_msgs messages: exact both ways, malformed input named."""
+
+from __future__ import annotations
+
+import array
+import math
+
+import numpy as np
+import pytest
+
+pytest.importorskip('rclpy')
+from rclpy.serialization import deserialize_message, serialize_message  # noqa: E402
+
+from fcw_msgs import msg as fm  # noqa: E402
+from fcw_ros.core.driver import brake_command  # noqa: E402
+from fcw_ros.core.errors import CaseError  # noqa: E402
+from fcw_ros.core.evaluate import evaluate_case  # noqa: E402
+from fcw_ros.core.fcw import warn  # noqa: E402
+from fcw_ros.core.sensor import detect_many  # noqa: E402
+from fcw_ros.io import messages as conv  # noqa: E402
+from nodes_helpers import occluded_case, SMALL_GRID, small_cases, with_occluder  # noqa: E402
+
+
+def _same_case(a, b) -> None:
+    assert (a.case_id, a.scenario, a.weight, a.original_brake_time) == \
+        (b.case_id, b.scenario, b.weight, b.original_brake_time)
+    for agent_a, agent_b in ((a.car, b.car), (a.cyclist, b.cyclist)):
+        assert (agent_a.length, agent_a.width) == (agent_b.length, agent_b.width)
+        for name in ('t', 'x', 'y', 'yaw', 'speed'):
+            np.testing.assert_array_equal(getattr(agent_a.track, name),
+                                          getattr(agent_b.track, name))
+    assert [(o.id, o.kind) for o in a.occluders] == [(o.id, o.kind) for o in b.occluders]
+    for oa, ob in zip(a.occluders, b.occluders):
+        np.testing.assert_array_equal(oa.polygon, ob.polygon)
+
+
+def test_case_survives_scenario_and_cdr_exactly() -> None:
+    case = with_occluder(occluded_case())
+    msg = conv.case_to_scenario(case, index=4, count=9, source='unit', frame_id='world')
+    assert isinstance(msg.car.x, array.array)
+    back = deserialize_message(serialize_message(msg), fm.Scenario)
+    assert (back.index, back.count, back.source, back.header.frame_id) == (4, 9, 'unit', 'world')
+    assert back.has_original_brake == (case.original_brake_time is not None)
+    _same_case(conv.scenario_to_case(back), case)
+    # the records of the decoded case are those of the original, bit for bit
+    assert evaluate_case(conv.scenario_to_case(back), SMALL_GRID) == \
+        evaluate_case(case, SMALL_GRID)
+
+
+def test_no_original_brake_and_unknown_scenario() -> None:
+    case = small_cases()[0]
+    msg = conv.case_to_scenario(case)
+    msg.has_original_brake = False
+    msg.original_brake_time = -0.5
+    msg.scenario = ''
+    decoded = conv.scenario_to_case(msg)
+    assert decoded.original_brake_time is None
+    assert decoded.scenario == 'UNKNOWN'
+
+
+def _malformed(kind: str) -> fm.Scenario:
+    msg = conv.case_to_scenario(small_cases()[1])
+    if kind == 'length':
+        msg.car.x = msg.car.x[:-3]
+    elif kind == 'nan':
+        values = msg.cyclist.speed
+        values[7] = math.nan
+        msg.cyclist.speed = values
+    elif kind == 'empty':
+        for name in ('t', 'x', 'y', 'yaw', 'speed'):
+            setattr(msg.car, name, array.array('d'))
+    elif kind == 'occluder':
+        msg.occluders = [fm.Occluder(id='o', kind='building', x=[0.0, 1.0, 1.0], y=[0.0, 1.0])]
+    return msg
+
+
+@pytest.mark.parametrize(('kind', 'field'), [
+    ('length', 'car.track.x'), ('nan', 'cyclist.track.speed'), ('empty', 'car.track.t'),
+    ('occluder', 'occluders[0].y')])
+def test_malformed_scenario_names_case_and_field(kind: str, field: str) -> None:
+    msg = _malformed(kind)
+    with pytest.raises(CaseError) as info:
+        conv.scenario_to_case(msg, source='/fcw/scenario')
+    assert info.value.case_id == msg.case_id
+    assert info.value.field == field
+    assert msg.case_id in str(info.value) and field in str(info.value)
+
+
+def test_decoder_memoises_by_content_and_keeps_errors() -> None:
+    decoder = conv.ScenarioDecoder(capacity=2)
+    good = serialize_message(conv.case_to_scenario(small_cases()[2]))
+    first = decoder.decode(bytes(bytearray(good)))
+    again = decoder.decode(bytes(bytearray(good)))
+    assert again is first and (decoder.hits, decoder.misses) == (1, 1)
+    assert first.case is not None and first.error is None
+    bad = decoder.decode(serialize_message(_malformed('length')))
+    assert bad.case is None and bad.error is not None and bad.error.field == 'car.track.x'
+    decoder.decode(serialize_message(conv.case_to_scenario(small_cases()[3])))
+    # capacity 2: the first entry was evicted
+    assert decoder.decode(good) is not first
+
+
+@pytest.mark.parametrize('frame_id', ['', 'm', 'ma', 'map', 'mapx', 'a_longer_frame'])
+def test_peek_case_id_matches_full_decoding(frame_id: str) -> None:
+    for msg in (fm.Scenario(case_id='CN-0001'), fm.Detections(case_id='x'),
+                fm.Warnings(case_id='ünïcode-7'), fm.BrakeCommands(case_id='TR-12'),
+                fm.Outcomes(case_id='L-3', scenario='L', weight=2.0)):
+        msg.header.frame_id = frame_id
+        raw = serialize_message(msg)
+        assert conv.peek_case_id(raw) == deserialize_message(raw, type(msg)).case_id
+    with pytest.raises(ValueError):
+        conv.peek_case_id(b'\x00\x01\x00\x00')
+
+
+def test_detections_round_trip_and_fcw_view() -> None:
+    case = with_occluder(occluded_case())
+    series = detect_many(case, (30.0, 70.0), range_m=40.0, mount_x=1.5, mount_y=-0.2,
+                         visibility='any_point')
+    msg = conv.detections_to_msg(case.case_id, case.t, series, range_m=40.0, mount_x=1.5,
+                                 mount_y=-0.2, visibility='any_point')
+    back = deserialize_message(serialize_message(msg), fm.Detections)
+    assert [(s.range_m, s.mount_x, s.mount_y, s.visibility) for s in back.series] == \
+        [(40.0, 1.5, -0.2, 'any_point')] * 2
+    t, decoded = conv.detections_from_msg(back)
+    np.testing.assert_array_equal(t, case.t)
+    for want, got, ser in zip(series, decoded, back.series):
+        assert got.fov_deg == want.fov_deg
+        for name in ('in_range', 'in_fov', 'occluded', 'detected'):
+            assert getattr(got, name).dtype == np.bool_
+            np.testing.assert_array_equal(getattr(got, name), getattr(want, name))
+        hits = np.flatnonzero(want.detected)
+        assert ser.ever_detected == bool(hits.size)
+        if hits.size:
+            assert ser.first_detection_time == case.t[hits[0]]
+    assert any(s.occluded.any() for s in series), 'the test case should be occluded sometimes'
+    _, view = conv.detected_from_msg(back)
+    for (fov, detected), want in zip(view, series):
+        assert fov == want.fov_deg
+        np.testing.assert_array_equal(detected, want.detected)
+
+
+def test_detection_series_of_wrong_length_is_refused() -> None:
+    case = small_cases()[0]
+    msg = conv.detections_to_msg(case.case_id, case.t, detect_many(case, (50.0,)), range_m=50.0,
+                                 mount_x=0.0, mount_y=0.0, visibility='centre')
+    msg.series[0].detected = msg.series[0].detected[:-1]
+    with pytest.raises(CaseError, match=r'series\[0\]\.detected'):
+        conv.detected_from_msg(msg)
+
+
+def _stages(case):
+    series = detect_many(case, SMALL_GRID.fovs_deg)
+    warnings = [(d.fov_deg, warn(case.t, d.detected, trig))
+                for d in series for trig in SMALL_GRID.triggers_s]
+    commands = [(fov, w.trigger_ttc_s, brake_command(case, w, r, SMALL_GRID.decel_mps2))
+                for fov, w in warnings for r in SMALL_GRID.reactions_s]
+    return warnings, commands
+
+
+def test_warnings_and_brake_commands_round_trip() -> None:
+    for case in small_cases():
+        warnings, commands = _stages(case)
+        wmsg = deserialize_message(serialize_message(
+            conv.warnings_to_msg(case.case_id, warnings)), fm.Warnings)
+        assert conv.warnings_from_msg(wmsg) == warnings
+        cmsg = deserialize_message(serialize_message(
+            conv.brake_commands_to_msg(case.case_id, commands)), fm.BrakeCommands)
+        assert conv.brake_commands_from_msg(cmsg) == commands
+        assert list(cmsg.applies) == [c.applies for _, _, c in commands]
+
+
+def test_outcomes_round_trip() -> None:
+    for case in small_cases():
+        records = evaluate_case(case, SMALL_GRID)
+        msg = conv.outcomes_to_msg(case.case_id, case.scenario, case.weight, records)
+        back = deserialize_message(serialize_message(msg), fm.Outcomes)
+        assert back.valid and back.error == ''
+        assert conv.outcomes_from_msg(back) == records
+    invalid = conv.outcomes_to_msg('bad', 'CN', 1.0, [], valid=False, error='why')
+    assert conv.outcomes_from_msg(invalid) == [] and not invalid.valid
+
+
+def test_tables_with_ragged_columns_are_refused() -> None:
+    case = small_cases()[0]
+    warnings, commands = _stages(case)
+    wmsg = conv.warnings_to_msg(case.case_id, warnings)
+    wmsg.delay = wmsg.delay[:-1]
+    with pytest.raises(CaseError, match=r'warnings\.delay'):
+        conv.warnings_from_msg(wmsg)
+    cmsg = conv.brake_commands_to_msg(case.case_id, commands)
+    cmsg.reason = cmsg.reason[:-2]
+    with pytest.raises(CaseError, match=r'commands\.reason'):
+        conv.brake_commands_from_msg(cmsg)

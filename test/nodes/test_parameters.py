@@ -1,0 +1,133 @@
+# Copyright 2026 The fcw_ros Authors
+# SPDX-License-Identifier: Apache-2.0
+"""Node parameters: declared with descriptors, loaded from config/*.yaml, bad values refused."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import pytest
+
+pytest.importorskip('rclpy')
+from rcl_interfaces.msg import ParameterType  # noqa: E402
+from rclpy.parameter import Parameter  # noqa: E402
+
+from fcw_ros.core.errors import ParameterError  # noqa: E402
+from fcw_ros.core.params import PAPER_GRID  # noqa: E402
+from fcw_ros.nodes import sensor as sensor_main  # noqa: E402
+from fcw_ros.nodes.case_player import CasePlayerNode  # noqa: E402
+from fcw_ros.nodes.driver_model import DriverModelNode  # noqa: E402
+from fcw_ros.nodes.evaluator import EvaluatorNode  # noqa: E402
+from fcw_ros.nodes.fcw import FcwNode  # noqa: E402
+from fcw_ros.nodes.sensor import SensorNode  # noqa: E402
+from fcw_ros.sweep import grid_from_params  # noqa: E402
+from nodes_helpers import ROOT, ros_context  # noqa: E402
+
+CONFIG = ROOT / 'config'
+NODES = [SensorNode, FcwNode, DriverModelNode, EvaluatorNode, CasePlayerNode]
+
+
+@pytest.mark.parametrize('node_class', NODES)
+def test_every_parameter_has_a_descriptor(node_class: Any) -> None:
+    with ros_context() as context:
+        node = node_class(context=context)
+        try:
+            names = list(node.p)
+            assert names, 'no parameter declared'
+            for desc in node.describe_parameters(names):
+                assert desc.description, f'{desc.name}: no description'
+                if desc.type == ParameterType.PARAMETER_DOUBLE and desc.name not in (
+                        'mount_x', 'mount_y'):
+                    assert desc.floating_point_range, f'{desc.name}: no range'
+            assert node.describe_parameter('qos_depth').read_only
+            assert node.describe_parameter('qos_depth').integer_range
+        finally:
+            node.destroy_node()
+
+
+@pytest.mark.parametrize(('node_class', 'name', 'value', 'reason'), [
+    (SensorNode, 'fovs_deg', [30.0, 0.0], 'fovs_deg[1]'),
+    (SensorNode, 'fovs_deg', [30.0, 30.0], 'duplicates'),
+    (SensorNode, 'fovs_deg', [], 'at least one'),
+    (SensorNode, 'range_m', -5.0, 'range_m'),
+    (SensorNode, 'visibility', 'everything', 'visibility'),
+    (FcwNode, 'triggers_s', [2.0, -1.0], 'triggers_s[1]'),
+    (DriverModelNode, 'reactions_s', [-0.1], 'reactions_s[0]'),
+    (DriverModelNode, 'decel_mps2', 0.0, 'decel_mps2'),
+    (CasePlayerNode, 'playback_rate', 0.0, 'playback_rate'),
+    (CasePlayerNode, 'max_in_flight', -3, 'max_in_flight'),
+])
+def test_invalid_values_are_refused_with_a_reason(node_class: Any, name: str, value: Any,
+                                                  reason: str) -> None:
+    with ros_context() as context:
+        node = node_class(context=context)
+        try:
+            before = node.get_parameter(name).value
+            param = (Parameter(name, Parameter.Type.DOUBLE_ARRAY, value) if value == []
+                     else Parameter(name, value=value))
+            result = node.set_parameters([param])[0]
+            assert not result.successful
+            assert reason in result.reason
+            assert node.get_parameter(name).value == before
+            assert node.p[name] == node._specs[name].check(before)
+        finally:
+            node.destroy_node()
+
+
+def test_valid_change_is_applied_and_read_only_refused() -> None:
+    with ros_context() as context:
+        node = SensorNode(context=context)
+        try:
+            assert node.set_parameters([Parameter('fovs_deg', value=[45.0])])[0].successful
+            assert node.p['fovs_deg'] == (45.0,)
+            assert not node.set_parameters([Parameter('qos_depth', value=5)])[0].successful
+        finally:
+            node.destroy_node()
+
+
+def test_invalid_start_up_value_names_the_parameter() -> None:
+    with ros_context() as context:
+        with pytest.raises(ParameterError, match='range_m'):
+            SensorNode(context=context,
+                       parameter_overrides=[Parameter('range_m', value=-1.0)])
+        with pytest.raises(ParameterError, match='decel_mps2'):
+            DriverModelNode(context=context,
+                            parameter_overrides=[Parameter('decel_mps2', value=-9.81)])
+
+
+def test_nodes_load_the_config_files() -> None:
+    with ros_context(['--ros-args', '--params-file', str(CONFIG / 'sweep.yaml')]) as context:
+        nodes = [cls(context=context) for cls in (SensorNode, FcwNode, DriverModelNode)]
+        try:
+            assert nodes[0].p['fovs_deg'] == PAPER_GRID.fovs_deg
+            assert nodes[1].p['triggers_s'] == PAPER_GRID.triggers_s
+            assert nodes[2].p['reactions_s'] == PAPER_GRID.reactions_s
+            assert nodes[2].p['decel_mps2'] == PAPER_GRID.decel_mps2
+        finally:
+            for node in nodes:
+                node.destroy_node()
+    with ros_context(['--ros-args', '--params-file', str(CONFIG / 'sensor.yaml')]) as context:
+        node = SensorNode(context=context)
+        try:
+            assert (node.p['mount_x'], node.p['visibility']) == (2.0, 'any_point')
+        finally:
+            node.destroy_node()
+
+
+def test_sweep_reads_the_same_grid_from_the_files(tmp_path: Path) -> None:
+    assert grid_from_params(str(CONFIG / 'sweep.yaml')) == PAPER_GRID
+    assert grid_from_params(str(CONFIG / 'driver.yaml')).decel_mps2 == 5.886
+    variant = grid_from_params(str(CONFIG / 'sensor.yaml'), reactions=[1.0])
+    assert (variant.mount_x, variant.visibility, variant.reactions_s) == \
+        (2.0, 'any_point', (1.0,))
+    bad = tmp_path / 'bad.yaml'
+    bad.write_text('fcw:\n  ros__parameters:\n    triggers_s: [0.0]\n')
+    with pytest.raises(ParameterError, match=r'triggers_s\[0\]'):
+        grid_from_params(str(bad))
+
+
+def test_node_main_exits_2_on_a_bad_parameter(capsys: pytest.CaptureFixture[str]) -> None:
+    code = sensor_main.main(['sensor', '--ros-args', '-p', 'visibility:=sometimes'])
+    assert code == 2
+    assert 'visibility' in capsys.readouterr().err
