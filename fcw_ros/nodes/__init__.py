@@ -1,0 +1,18 @@
+# Copyright 2026 The fcw_ros Authors
+# SPDX-License-Identifier: Apache-2.0
+"""The ROS 2 nodes of fcw_ros: thin rclpy adapters that move data between messages and core.
+
+============== ============================ =====================================
+node           subscribes                   publishes
+============== ============================ =====================================
+case_player    /fcw/outcomes (flow control) /fcw/scenario (+ poses, /clock)
+sensor         /fcw/scenario                /fcw/detections
+fcw            /fcw/detections              /fcw/warnings
+driver_model   /fcw/warnings, /fcw/scenario /fcw/brake_commands
+evaluator      every /fcw topic             /fcw/outcomes, MCAP bag, CSV tables
+============== ============================ =====================================
+
+Importing this package does not import rclpy; import the node modules for the classes.
+"""
+
+__all__ = ['case_player', 'driver_model', 'evaluator', 'fcw', 'sensor']
