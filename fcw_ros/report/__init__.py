@@ -4,7 +4,7 @@
 renders of one case, and viewer-ready MCAP bags of chosen cases.
 
 Submodules: :mod:`~fcw_ros.report.style` (one plotting style), :mod:`~fcw_ros.report.tables`
-(reading the sweep's CSVs, derived tables, the paper's numbers),
+(the sweep's tables indexed, derived tables, the paper's numbers),
 :mod:`~fcw_ros.report.figures`, :mod:`~fcw_ros.report.document` (Markdown / HTML),
 :mod:`~fcw_ros.report.report` (``report`` executable), :mod:`~fcw_ros.report.render`
 (``render`` executable), :mod:`~fcw_ros.report.playback` (one case as a scene over time,

@@ -21,11 +21,11 @@ from matplotlib.lines import Line2D
 from matplotlib.patches import Patch
 import numpy as np
 
+from fcw_ros.core.evaluate import OutcomeRecord
 from fcw_ros.report import style
 from fcw_ros.report.tables import (
     GROUP_NAMES,
     GROUP_ORDER,
-    OutcomeEntry,
     PAPER_ALL_POINTS,
     PAPER_BEST,
     PAPER_BEST_COMBINATION,
@@ -265,7 +265,7 @@ def weighted_quantiles(values: np.ndarray, weights: np.ndarray,
     return np.interp(np.asarray(quantiles, dtype=np.float64), cdf, values)
 
 
-def speed_reduction_stats(outcomes: Sequence[OutcomeEntry]) -> dict[str, dict[str, float]]:
+def speed_reduction_stats(outcomes: Sequence[OutcomeRecord]) -> dict[str, dict[str, float]]:
     """Weighted statistics of the impact-speed reduction (m/s) of mitigated simulations per
     scenario (all combinations pooled): n, mean, p5, q1, median, q3, p95."""
     groups: dict[str, list[tuple[float, float]]] = {}
@@ -286,7 +286,7 @@ def speed_reduction_stats(outcomes: Sequence[OutcomeEntry]) -> dict[str, dict[st
     return stats
 
 
-def speed_reduction_figure(outcomes: Sequence[OutcomeEntry], path: Path, *,
+def speed_reduction_figure(outcomes: Sequence[OutcomeRecord], path: Path, *,
                            dpi: int = style.REPORT_DPI, source: str | None = None) -> Path:
     """Write :func:`draw_speed_reduction` to ``path`` (PNG of :func:`speed_reduction_size`)."""
     with style.style():
@@ -294,7 +294,7 @@ def speed_reduction_figure(outcomes: Sequence[OutcomeEntry], path: Path, *,
         return style.save_png(fig, path, dpi)
 
 
-def draw_speed_reduction(outcomes: Sequence[OutcomeEntry], *, dpi: int = style.REPORT_DPI,
+def draw_speed_reduction(outcomes: Sequence[OutcomeRecord], *, dpi: int = style.REPORT_DPI,
                          source: str | None = None) -> Figure:
     """Distribution of the impact-speed reduction of mitigated simulations per scenario.
 

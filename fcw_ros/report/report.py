@@ -19,6 +19,8 @@ import sys
 
 import fcw_ros
 from fcw_ros.core.errors import FcwError, FormatError
+from fcw_ros.core.evaluate import OutcomeRecord
+from fcw_ros.core.results import read_outcomes_csv, read_summary_csv, SummaryRow
 from fcw_ros.report import figures, style
 from fcw_ros.report.document import (
     BulletList,
@@ -33,7 +35,6 @@ from fcw_ros.report.document import (
 from fcw_ros.report.tables import (
     check_summary,
     GROUP_NAMES,
-    OutcomeEntry,
     PAPER_ALL_POINTS,
     PAPER_AVOIDANCE_RANGE,
     PAPER_BEST,
@@ -46,12 +47,9 @@ from fcw_ros.report.tables import (
     PAPER_N_CASES,
     PAPER_SCENARIO_MIX,
     pct,
-    read_outcomes,
     read_run_info,
-    read_summary,
     RunInfo,
     scenario_mix,
-    SummaryEntry,
     SummaryTable,
 )
 
@@ -73,8 +71,8 @@ class ReportFiles:
     warnings: list[str] = field(default_factory=list)
 
 
-def _combo(entry_or_combo: SummaryEntry | Sequence[float]) -> str:
-    combo = (entry_or_combo.combination if isinstance(entry_or_combo, SummaryEntry)
+def _combo(entry_or_combo: SummaryRow | Sequence[float]) -> str:
+    combo = (entry_or_combo.combination if isinstance(entry_or_combo, SummaryRow)
              else entry_or_combo)
     return (f'FOV {style.fmt_value(combo[0])} / FCW {style.fmt_value(combo[1])} s / '
             f'DR {style.fmt_value(combo[2])} s')
@@ -108,7 +106,7 @@ def parameter_effects(table: SummaryTable, group: str) -> dict[str, float | None
         deltas = []
         for a in others[0]:
             for b in others[1]:
-                def at(value: float, a: float = a, b: float = b) -> SummaryEntry | None:
+                def at(value: float, a: float = a, b: float = b) -> SummaryRow | None:
                     combo = [a, b]
                     combo.insert(position, value)
                     return table.get(group, combo)
@@ -119,7 +117,7 @@ def parameter_effects(table: SummaryTable, group: str) -> dict[str, float | None
     return effects
 
 
-def build_document(table: SummaryTable, outcomes: Sequence[OutcomeEntry] | None,
+def build_document(table: SummaryTable, outcomes: Sequence[OutcomeRecord] | None,
                    run: RunInfo, figure_paths: dict[str, Path], *,
                    label: str | None, synthetic: bool) -> tuple[Document, list[str]]:
     """The report's content (independent of its Markdown or HTML form).
@@ -190,9 +188,9 @@ def build_document(table: SummaryTable, outcomes: Sequence[OutcomeEntry] | None,
                      pct(best.no_effect_rate), _mps(best.mean_speed_reduction_mps)])
     doc.add(Table(['group', 'cases', 'FOV (deg)', 'FCW (s)', 'DR (s)', 'avoided %',
                    'mitigated %', 'no effect %', 'mean speed reduction (m/s)'], rows,
-                  caption='Combination with the highest avoided + mitigated rate (ties: '
-                          'higher avoidance, then narrowest FOV, latest trigger, slowest '
-                          'reaction); rates weighted, from summary.csv',
+                  caption='Combination with the highest avoided rate (ties: higher '
+                          'mitigated rate, then first in grid order), as the sweep prints '
+                          'it; rates weighted, from summary.csv',
                   left=(0,)))
     rows = []
     for group in table.groups:
@@ -379,7 +377,7 @@ def data_source(run: RunInfo, source: str | None = None) -> tuple[str | None, bo
     return label, synthetic
 
 
-def write_figures(table: SummaryTable, outcomes: Sequence[OutcomeEntry] | None,
+def write_figures(table: SummaryTable, outcomes: Sequence[OutcomeRecord] | None,
                   figures_dir: Path, *, dpi: int = style.REPORT_DPI,
                   source: str | None = None) -> dict[str, Path]:
     """Write every figure of the report; returns name -> path (names ``scatter_<group>``,
@@ -413,11 +411,11 @@ def write_report(out_dir: Path | str, *, source: str | None = None,
     summary_path = out_dir / SUMMARY_FILE
     if not summary_path.exists():
         raise FormatError(str(summary_path), 'not found (run the sweep first)')
-    table = SummaryTable(read_summary(summary_path))
+    table = SummaryTable(read_summary_csv(summary_path))
     if not table.entries:
         raise FormatError(str(summary_path), 'has no rows')
     outcomes_path = out_dir / OUTCOMES_FILE
-    outcomes = read_outcomes(outcomes_path) if outcomes_path.exists() else None
+    outcomes = read_outcomes_csv(outcomes_path) if outcomes_path.exists() else None
     run = read_run_info(out_dir / RUN_FILE)
     label, synthetic = data_source(run, source)
     footer = label

@@ -3,29 +3,26 @@
 """The sweep's result tables as the report sees them, the tables derived from them, and the
 paper's published numbers (SPEC.md section 9) to put beside ours.
 
-The report reads only files: ``summary.csv`` and ``outcomes.csv`` (SPEC.md section 8) and an
-optional ``run.json``.  The CSVs are read with :mod:`fcw_ros.core.results` when that module
-exists, else with the minimal reader of this module (same columns, same meaning).
+The report reads only files: ``summary.csv`` and ``outcomes.csv`` (SPEC.md section 8), read
+with :func:`fcw_ros.core.results.read_summary_csv` and
+:func:`~fcw_ros.core.results.read_outcomes_csv` into the core's
+:class:`~fcw_ros.core.results.SummaryRow` and :class:`~fcw_ros.core.evaluate.OutcomeRecord`,
+and an optional ``run.json``.  The best combination of a group is the one of
+:func:`fcw_ros.core.results.best_combinations`, the same the sweep prints.
 """
 
 from __future__ import annotations
 
 from collections.abc import Iterable, Mapping, Sequence
-import csv
 from dataclasses import dataclass, field
 import json
-import math
 from pathlib import Path
 from typing import Any
 
-from fcw_ros.core.errors import FormatError
+from fcw_ros.core.errors import CaseError, FormatError
+from fcw_ros.core.evaluate import OutcomeRecord
+from fcw_ros.core.results import best_combinations, summarize, SummaryRow
 
-SUMMARY_COLUMNS = ('scenario', 'fov_deg', 'trigger_ttc_s', 'reaction_s', 'n_cases',
-                   'avoided_rate', 'mitigated_rate', 'no_effect_rate',
-                   'mean_speed_reduction_mps')
-OUTCOME_COLUMNS = ('case_id', 'scenario', 'weight', 'fov_deg', 'trigger_ttc_s', 'reaction_s',
-                   'outcome', 'reason', 'warning_time_s', 'brake_time_s',
-                   'original_impact_speed_mps', 'impact_speed_mps', 'speed_reduction_mps')
 #: Order of the groups in every table and figure; 'ALL' (every case) first.
 GROUP_ORDER = ('ALL', 'CN', 'CF', 'L', 'TL', 'TR', 'OTHER', 'UNKNOWN')
 #: Long names of the groups.
@@ -81,165 +78,6 @@ def pct(rate: float | None) -> str:
 
 
 # ---------------------------------------------------------------------------------------------
-# Rows.
-# ---------------------------------------------------------------------------------------------
-@dataclass(frozen=True)
-class SummaryEntry:
-    """One row of summary.csv (SPEC.md section 8)."""
-
-    scenario: str
-    fov_deg: float
-    trigger_ttc_s: float
-    reaction_s: float
-    n_cases: int
-    avoided_rate: float
-    mitigated_rate: float
-    no_effect_rate: float
-    mean_speed_reduction_mps: float | None
-
-    @property
-    def combination(self) -> Combination:
-        return (self.fov_deg, self.trigger_ttc_s, self.reaction_s)
-
-    @property
-    def affected_rate(self) -> float:
-        """Avoided plus mitigated: the share of cases the warning changes for the better."""
-        return self.avoided_rate + self.mitigated_rate
-
-
-@dataclass(frozen=True)
-class OutcomeEntry:
-    """The columns of outcomes.csv the report uses (SPEC.md section 8)."""
-
-    case_id: str
-    scenario: str
-    weight: float
-    fov_deg: float
-    trigger_ttc_s: float
-    reaction_s: float
-    outcome: str
-    reason: str
-    warning_time_s: float | None
-    brake_time_s: float | None
-    original_impact_speed_mps: float
-    impact_speed_mps: float
-    speed_reduction_mps: float
-
-    @property
-    def combination(self) -> Combination:
-        return (self.fov_deg, self.trigger_ttc_s, self.reaction_s)
-
-
-def _opt_float(text: str | None) -> float | None:
-    if text is None:
-        return None
-    text = text.strip()
-    return None if text == '' else float(text)
-
-
-def _read_rows(path: Path, columns: Sequence[str]) -> list[dict[str, str]]:
-    try:
-        with open(path, newline='', encoding='utf-8') as stream:
-            reader = csv.DictReader(stream)
-            header = reader.fieldnames or []
-            missing = [c for c in columns if c not in header]
-            if missing:
-                raise FormatError(str(path), f'missing column(s) {", ".join(missing)}', line=1)
-            return list(reader)
-    except OSError as exc:
-        raise FormatError(str(path), f'cannot read ({exc.strerror})') from None
-
-
-def _summary_from_mapping(get: Any, path: Path, line: int) -> SummaryEntry:
-    try:
-        return SummaryEntry(
-            scenario=str(get('scenario')),
-            fov_deg=float(get('fov_deg')),
-            trigger_ttc_s=float(get('trigger_ttc_s')),
-            reaction_s=float(get('reaction_s')),
-            n_cases=int(float(get('n_cases'))),
-            avoided_rate=float(get('avoided_rate')),
-            mitigated_rate=float(get('mitigated_rate')),
-            no_effect_rate=float(get('no_effect_rate')),
-            mean_speed_reduction_mps=_as_opt_float(get('mean_speed_reduction_mps')),
-        )
-    except (TypeError, ValueError) as exc:
-        raise FormatError(str(path), f'bad value ({exc})', line=line) from None
-
-
-def _as_opt_float(value: Any) -> float | None:
-    if value is None:
-        return None
-    if isinstance(value, str):
-        return _opt_float(value)
-    number = float(value)
-    return None if math.isnan(number) else number
-
-
-def _outcome_from_mapping(get: Any, path: Path, line: int) -> OutcomeEntry:
-    try:
-        return OutcomeEntry(
-            case_id=str(get('case_id')),
-            scenario=str(get('scenario')),
-            weight=float(get('weight')),
-            fov_deg=float(get('fov_deg')),
-            trigger_ttc_s=float(get('trigger_ttc_s')),
-            reaction_s=float(get('reaction_s')),
-            outcome=str(get('outcome')),
-            reason=str(get('reason') or ''),
-            warning_time_s=_as_opt_float(get('warning_time_s')),
-            brake_time_s=_as_opt_float(get('brake_time_s')),
-            original_impact_speed_mps=float(get('original_impact_speed_mps')),
-            impact_speed_mps=float(get('impact_speed_mps')),
-            speed_reduction_mps=float(get('speed_reduction_mps')),
-        )
-    except (TypeError, ValueError) as exc:
-        raise FormatError(str(path), f'bad value ({exc})', line=line) from None
-
-
-def _core_results() -> Any | None:
-    try:
-        from fcw_ros.core import results  # noqa: PLC0415 (optional, written by another module)
-    except ImportError:
-        return None
-    if not hasattr(results, 'read_summary_csv') or not hasattr(results, 'read_outcomes_csv'):
-        return None
-    return results
-
-
-def read_summary(path: Path) -> list[SummaryEntry]:
-    """Read summary.csv (SPEC.md section 8) into :class:`SummaryEntry` rows.
-
-    :param path: the summary.csv file
-    :raises FormatError: when the file is missing a column or holds a bad value
-    """
-    path = Path(path)
-    results = _core_results()
-    if results is not None:
-        rows = results.read_summary_csv(path)
-        return [_summary_from_mapping(lambda k, r=r: getattr(r, k), path, i + 2)
-                for i, r in enumerate(rows)]
-    return [_summary_from_mapping(row.get, path, i + 2)
-            for i, row in enumerate(_read_rows(path, SUMMARY_COLUMNS))]
-
-
-def read_outcomes(path: Path) -> list[OutcomeEntry]:
-    """Read outcomes.csv (SPEC.md section 8) into :class:`OutcomeEntry` rows.
-
-    :param path: the outcomes.csv file
-    :raises FormatError: when the file is missing a column or holds a bad value
-    """
-    path = Path(path)
-    results = _core_results()
-    if results is not None:
-        rows = results.read_outcomes_csv(path)
-        return [_outcome_from_mapping(lambda k, r=r: getattr(r, k), path, i + 2)
-                for i, r in enumerate(rows)]
-    return [_outcome_from_mapping(row.get, path, i + 2)
-            for i, row in enumerate(_read_rows(path, OUTCOME_COLUMNS))]
-
-
-# ---------------------------------------------------------------------------------------------
 # The summary as a lookup table.
 # ---------------------------------------------------------------------------------------------
 def _group_rank(group: str) -> tuple[int, str]:
@@ -248,11 +86,16 @@ def _group_rank(group: str) -> tuple[int, str]:
 
 
 class SummaryTable:
-    """summary.csv indexed by group and parameter combination."""
+    """summary.csv indexed by group and parameter combination.
 
-    def __init__(self, entries: Iterable[SummaryEntry]):
-        self.entries: list[SummaryEntry] = list(entries)
-        self._index: dict[tuple[str, tuple[float, float, float]], SummaryEntry] = {}
+    :param entries: the rows of summary.csv in file order (grid order for a sweep's file),
+        which is the order :meth:`best` breaks its last ties by
+    """
+
+    def __init__(self, entries: Iterable[SummaryRow]):
+        self.entries: list[SummaryRow] = list(entries)
+        self._best: dict[str, SummaryRow] = best_combinations(self.entries)
+        self._index: dict[tuple[str, tuple[float, float, float]], SummaryRow] = {}
         for entry in self.entries:
             self._index[(entry.scenario, combo_key(entry.combination))] = entry
         self.groups: list[str] = sorted({e.scenario for e in self.entries}, key=_group_rank)
@@ -265,11 +108,11 @@ class SummaryTable:
         """The scenario groups (every group but ALL)."""
         return [g for g in self.groups if g != 'ALL']
 
-    def get(self, group: str, combination: Sequence[float]) -> SummaryEntry | None:
+    def get(self, group: str, combination: Sequence[float]) -> SummaryRow | None:
         """The row of ``group`` at ``combination`` (FOV, trigger, reaction), or None."""
         return self._index.get((group, combo_key(combination)))
 
-    def of_group(self, group: str) -> list[SummaryEntry]:
+    def of_group(self, group: str) -> list[SummaryRow]:
         """Every row of ``group``, in grid order (FOV, then trigger, then reaction)."""
         rows = [e for e in self.entries if e.scenario == group]
         return sorted(rows, key=lambda e: e.combination)
@@ -278,15 +121,12 @@ class SummaryTable:
         rows = self.of_group(group)
         return max((r.n_cases for r in rows), default=0)
 
-    def best(self, group: str) -> SummaryEntry | None:
-        """The combination with the highest avoided + mitigated rate (the paper's Table 1
-        criterion); ties go to the higher avoidance rate, then to the least demanding system
-        and driver: the narrowest FOV, then the latest trigger, then the slowest reaction."""
-        rows = self.of_group(group)
-        if not rows:
-            return None
-        return max(rows, key=lambda e: (round(e.affected_rate, 12), round(e.avoided_rate, 12),
-                                        -e.fov_deg, -e.trigger_ttc_s, e.reaction_s))
+    def best(self, group: str) -> SummaryRow | None:
+        """The best combination of ``group`` as the sweep names it
+        (:func:`fcw_ros.core.results.best_combinations`): the highest avoided rate; ties go
+        to the higher mitigated rate, then to the row that comes first in summary.csv (grid
+        order). None if the group has no row."""
+        return self._best.get(group)
 
     def rate_range(self, group: str, name: str) -> tuple[float, float] | None:
         """(min, max) over the grid of the rate column ``name`` for ``group``."""
@@ -311,37 +151,32 @@ class CheckResult:
         return self.n_compared > 0 and not self.mismatches
 
 
-def recompute_rates(outcomes: Iterable[OutcomeEntry]
-                    ) -> dict[tuple[str, tuple[float, float, float]], dict[str, float]]:
-    """Weighted avoided / mitigated / no-effect rates per (group, combination) (SPEC.md 6)."""
-    sums: dict[tuple[str, tuple[float, float, float]], dict[str, float]] = {}
-    for row in outcomes:
-        for group in ('ALL', row.scenario):
-            key = (group, combo_key(row.combination))
-            acc = sums.setdefault(key, {'total': 0.0, 'avoided': 0.0, 'mitigated': 0.0,
-                                        'no_effect': 0.0})
-            acc['total'] += row.weight
-            if row.outcome in acc:
-                acc[row.outcome] += row.weight
-    rates = {}
-    for key, acc in sums.items():
-        total = acc['total']
-        rates[key] = {f'{name}_rate': acc[name] / total if total > 0 else 0.0
-                      for name in ('avoided', 'mitigated', 'no_effect')}
-    return rates
+_CHECKED_RATES = ('avoided_rate', 'mitigated_rate', 'no_effect_rate')
 
 
-def check_summary(table: SummaryTable, outcomes: Sequence[OutcomeEntry], *,
+def check_summary(table: SummaryTable, outcomes: Sequence[OutcomeRecord], *,
                   tolerance: float = 1e-9) -> CheckResult:
-    """Compare every rate of summary.csv with the rate recomputed from outcomes.csv."""
+    """Compare every rate of summary.csv with the rate :func:`fcw_ros.core.results.summarize`
+    computes from outcomes.csv.
+
+    :param table: summary.csv
+    :param outcomes: outcomes.csv
+    :param tolerance: largest accepted difference of a rate
+    """
     result = CheckResult()
-    recomputed = recompute_rates(outcomes)
+    try:
+        recomputed = {(row.scenario, combo_key(row.combination)): row
+                      for row in summarize(outcomes)}
+    except CaseError as exc:
+        result.mismatches.append(f'outcomes.csv cannot be summarised: {exc}')
+        return result
     for entry in table.entries:
         key = (entry.scenario, combo_key(entry.combination))
         if key not in recomputed:
             result.mismatches.append(f'{entry.scenario} {entry.combination}: not in outcomes.csv')
             continue
-        for name, value in recomputed[key].items():
+        for name in _CHECKED_RATES:
+            value = getattr(recomputed[key], name)
             result.n_compared += 1
             if abs(getattr(entry, name) - value) > tolerance:
                 result.mismatches.append(
@@ -420,7 +255,7 @@ def read_run_info(path: Path) -> RunInfo:
     )
 
 
-def scenario_mix(outcomes: Iterable[OutcomeEntry]) -> dict[str, tuple[int, float]]:
+def scenario_mix(outcomes: Iterable[OutcomeRecord]) -> dict[str, tuple[int, float]]:
     """Number of cases and weighted share (0 to 1) of each scenario, from outcomes.csv."""
     weights: dict[str, float] = {}
     scenario_of: dict[str, tuple[str, float]] = {}

@@ -15,9 +15,10 @@ from PIL import Image
 import pytest
 
 from fcw_ros.core.errors import FormatError
+from fcw_ros.core.results import best_combinations, read_summary_csv, SummaryRow
 from fcw_ros.report import figures, style
 from fcw_ros.report.report import main, write_report
-from fcw_ros.report.tables import read_run_info, SummaryEntry, SummaryTable
+from fcw_ros.report.tables import read_run_info, SummaryTable
 
 DPI = 50  # small figures keep the tests fast
 
@@ -88,24 +89,58 @@ def test_appendix_numbers_equal_summary_csv(report: Path) -> None:
     assert checked == 6 * 36
 
 
-def test_best_combination_is_the_highest_affected_rate(report: Path) -> None:
+def _combination(row: dict[str, str]) -> tuple[float, float, float]:
+    return (float(row['fov_deg']), float(row['trigger_ttc_s']), float(row['reaction_s']))
+
+
+def _expected_best(rows: list[dict[str, str]]) -> dict[str, str]:
+    """The documented rule on raw summary.csv rows: the highest avoided rate; among those the
+    highest mitigated rate; among those the first row of the file (grid order)."""
+    top = max(float(r['avoided_rate']) for r in rows)
+    tied = [r for r in rows if float(r['avoided_rate']) == top]
+    top_mitigated = max(float(r['mitigated_rate']) for r in tied)
+    return next(r for r in tied if float(r['mitigated_rate']) == top_mitigated)
+
+
+def test_best_combination_is_the_highest_avoided_rate(report: Path) -> None:
     md = (report / 'report.md').read_text(encoding='utf-8')
     best = next(rows for caption, rows in _md_tables(md).items()
-                if caption.startswith('Combination with the highest'))
+                if caption.startswith('Combination with the highest avoided rate'))
     raw = _raw_summary(report / 'summary.csv')
     by_label = {row[0].split(' ')[0]: row for row in best}
     by_label['ALL'] = by_label.pop('all')
+    assert set(by_label) == {'ALL', 'CN', 'CF', 'L', 'TL', 'TR'}
+    n_ties = 0
+    sweep_best = best_combinations(read_summary_csv(report / 'summary.csv'))
     for group, cells in by_label.items():
         rows = [r for r in raw if r['scenario'] == group]
-        top = max(float(r['avoided_rate']) + float(r['mitigated_rate']) for r in rows)
-        chosen = next(r for r in rows if (float(r['fov_deg']), float(r['trigger_ttc_s']),
-                                          float(r['reaction_s']))
+        chosen = next(r for r in rows if _combination(r)
                       == (float(cells[2]), float(cells[3]), float(cells[4])))
-        assert float(chosen['avoided_rate']) + float(chosen['mitigated_rate']) == \
-            pytest.approx(top, abs=1e-12)
+        assert float(chosen['avoided_rate']) == max(float(r['avoided_rate']) for r in rows)
+        assert chosen is _expected_best(rows)
+        n_ties += sum(float(r['avoided_rate']) == float(chosen['avoided_rate'])
+                      for r in rows) - 1
         assert cells[5:8] == [_percent(chosen['avoided_rate']),
                               _percent(chosen['mitigated_rate']),
                               _percent(chosen['no_effect_rate'])]
+        # The same combination the sweep prints in its Table 1.
+        assert sweep_best[group].combination == _combination(chosen)
+    assert n_ties > 0  # the fixture exercises the tie rule
+
+
+def test_best_combination_ties(tmp_path: Path) -> None:
+    """Ties on the avoided rate go to the higher mitigated rate, then to the first row."""
+    def row(fov: float, trigger: float, avoided: float, mitigated: float) -> SummaryRow:
+        return SummaryRow('CN', fov, trigger, 0.6, 10, avoided, mitigated,
+                          1.0 - avoided - mitigated, None)
+    table = SummaryTable([
+        row(70.0, 2.6, 0.5, 0.4),   # highest avoided + mitigated, but not the most avoided
+        row(30.0, 2.0, 0.6, 0.1),
+        row(50.0, 2.0, 0.6, 0.2),   # tied avoided, higher mitigated: the best
+        row(30.0, 1.7, 0.6, 0.2),   # fully tied but later in the file
+    ])
+    assert table.best('CN').combination == (50.0, 2.0, 0.6)
+    assert table.best('CF') is None
 
 
 def test_table1_beside_the_paper(report: Path) -> None:
@@ -172,8 +207,8 @@ def test_scatter_points_are_drawn_at_their_rates(tmp_path: Path) -> None:
             for k, reaction in enumerate(reactions):
                 avoided = 0.25 + 0.35 * i + 0.15 * j
                 mitigated = 0.10 + 0.25 * k + 0.05 * j
-                entries.append(SummaryEntry('ALL', fov, trigger, reaction, 10, avoided,
-                                            mitigated, 1.0 - avoided - mitigated, 1.0))
+                entries.append(SummaryRow('ALL', fov, trigger, reaction, 10, avoided,
+                                          mitigated, 1.0 - avoided - mitigated, 1.0))
     table = SummaryTable(entries)
     dpi = 80
     with style.style():
@@ -194,8 +229,7 @@ def test_heatmap_cells_have_the_colour_of_their_rate(sweep_dir: Path) -> None:
     """Sample each cell off its centre (clear of its label) at the axes transform."""
     from matplotlib import colormaps
 
-    from fcw_ros.report.tables import read_summary
-    table = SummaryTable(read_summary(sweep_dir / 'summary.csv'))
+    table = SummaryTable(read_summary_csv(sweep_dir / 'summary.csv'))
     dpi = 60
     with style.style():
         fig = figures.draw_heatmap(table, 'TR', dpi=dpi)
@@ -271,6 +305,19 @@ def test_cli(sweep_dir: Path, capsys: pytest.CaptureFixture[str]) -> None:
     (sweep_dir / 'summary.csv').unlink()
     assert main([str(sweep_dir)]) == 2
     assert 'summary.csv' in capsys.readouterr().err
+
+
+def test_bad_summary_cell_names_file_line_and_field(sweep_dir: Path) -> None:
+    path = sweep_dir / 'summary.csv'
+    lines = path.read_text(encoding='utf-8').splitlines()
+    cells = lines[3].split(',')
+    cells[6] = 'many'  # mitigated_rate
+    lines[3] = ','.join(cells)
+    path.write_text('\n'.join(lines) + '\n', encoding='utf-8')
+    with pytest.raises(FormatError) as info:
+        write_report(sweep_dir, dpi=DPI, html=False)
+    assert (info.value.path, info.value.line, info.value.field) == (
+        str(path), 4, 'mitigated_rate')
 
 
 def test_bad_run_json_names_the_field(tmp_path: Path) -> None:
