@@ -54,6 +54,8 @@ MIN_TURN_CURVATURE = 1.0 / 35.0
 """Smallest peak path curvature for a turn (1/m)."""
 CURVATURE_BASE_M = 2.0
 """Arc length over which the curvature is measured (m)."""
+SMOOTHING_SAMPLES = 21
+"""The car's yaw is averaged over this many samples (0.2 s) against measurement noise."""
 LONGITUDINAL_MAX_DEG = 45.0
 HEAD_ON_MIN_DEG = 135.0
 _MIN_MOVE_M = 0.2
@@ -86,6 +88,18 @@ def _wrap(angle: float) -> float:
     return wrapped - math.pi
 
 
+def _smooth(values: FloatArray, width: int) -> FloatArray:
+    """Centred running mean; the window shrinks towards both ends."""
+    n = values.shape[0]
+    half = min(width // 2, (n - 1) // 2)
+    if half < 1:
+        return values
+    csum = np.concatenate(([0.0], np.cumsum(values)))
+    idx = np.arange(n)
+    reach = np.minimum(np.minimum(idx, n - 1 - idx), half)
+    return (csum[idx + reach + 1] - csum[idx - reach]) / (2 * reach + 1)
+
+
 def _direction_of_travel(t: FloatArray, x: FloatArray, y: FloatArray, yaw: FloatArray,
                          span_s: float) -> tuple[float, bool]:
     """Heading of the displacement over the last ``span_s`` s (or the yaw if it barely
@@ -116,7 +130,7 @@ def features(case: Case, *, window_s: float = WINDOW_S) -> Features:
     car_heading, reversing = _direction_of_travel(t, car.x, car.y, car.yaw, 0.5)
     cyc_heading, _ = _direction_of_travel(t, cyc.x, cyc.y, cyc.yaw, 0.5)
     sel = t >= t[-1] - window_s - 1e-9
-    yaw = np.unwrap(car.yaw[sel])
+    yaw = _smooth(np.unwrap(car.yaw[sel]), SMOOTHING_SAMPLES)
     turn = float(yaw[-1] - yaw[0])
     steps = np.hypot(np.diff(car.x[sel]), np.diff(car.y[sel]))
     arc = np.concatenate(([0.0], np.cumsum(steps)))

@@ -22,7 +22,7 @@ from fcw_ros.core.case import Case, SCENARIOS
 from fcw_ros.data.classify import classify_cases, confusion_matrix, format_confusion
 from fcw_ros.data.generate import iter_cases, POPULATIONS
 
-__all__ = ['describe', 'main', 'sweep_table']
+__all__ = ['describe', 'fcw_criterion_table', 'main', 'sweep_table']
 
 PAPER_BEST = {'ALL': (78, 4), 'CN': (81, 7), 'CF': (93, 1), 'L': (81, 3), 'TL': (87, 3),
               'TR': (76, 3)}
@@ -118,6 +118,36 @@ def sweep_table(cases: Sequence[Case], *, workers: int = 1) -> str:
     return '\n'.join(out)
 
 
+def fcw_criterion_table(cases: Sequence[Case], fovs_deg: Sequence[float] = (30.0, 50.0, 70.0),
+                        *, criterion_ttc_s: float = 1.7) -> str:
+    """Share of runs whose FCW warns at TTC >= ``criterion_ttc_s`` (the Euro NCAP FCW
+    criterion), per test and FOV, with the core's sensor (range 50 m) and FCW model.
+    """
+    from fcw_ros.core.fcw import warn
+    from fcw_ros.core.sensor import detect_many
+
+    groups: dict[str, list[Case]] = {}
+    for case in cases:
+        test = str(case.meta.get('test', case.scenario))
+        if case.meta.get('test') == 'CBLA':
+            test += f"-{case.meta.get('mode', '')}"
+        if case.meta.get('turn'):
+            test += f"-{case.meta['turn']}"
+        groups.setdefault(test, []).append(case)
+    head = ('| test | runs | ' + ' | '.join(f'FOV {f:g} deg' for f in fovs_deg) + ' |')
+    lines = [head, '| --- | ---: |' + ' ---: |' * len(fovs_deg)]
+    for test, members in groups.items():
+        passed = [0] * len(fovs_deg)
+        for case in members:
+            for i, det in enumerate(detect_many(case, fovs_deg)):
+                warning = warn(case.t, det.detected, criterion_ttc_s)
+                if warning.issued and warning.delay_s is not None and warning.delay_s <= 1e-9:
+                    passed[i] += 1
+        cells = ' | '.join(f'{100.0 * p / len(members):.0f} %' for p in passed)
+        lines.append(f'| {test} | {len(members)} | {cells} |')
+    return '\n'.join(lines)
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog='python -m fcw_ros.data.describe',
                                      description='Describe a generated SYNTHETIC population.')
@@ -135,6 +165,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     predicted = classify_cases(cases, traffic=args.traffic)
     print('\nClassifier (fcw_ros.data.classify) against the generator labels:\n')
     print(format_confusion(confusion_matrix([c.scenario for c in cases], predicted)))
+    if args.population == 'euro_ncap':
+        print('\nEuro NCAP FCW criterion (warning at TTC >= 1.7 s), share of runs met:\n')
+        print(fcw_criterion_table(cases))
     if args.sweep:
         print('\nCore sweep over the paper grid (rates in %):\n')
         print(sweep_table(cases, workers=args.workers))
