@@ -4,36 +4,14 @@
 
 from __future__ import annotations
 
+from import_helpers import assert_first_contact_at_zero
 import numpy as np
 import pytest
-import shapely
 
 from fcw_ros.core.case import case_from_dict, DT
 from fcw_ros.core.errors import CaseError
 from fcw_ros.io.impact import (assemble_case, first_contact_time, RawTrack,
                                speed_from_positions)
-
-
-def shapely_boxes(x, y, yaw, length, width):
-    """Boxes built independently of the code under test (shapely polygons)."""
-    c, s = np.cos(yaw), np.sin(yaw)
-    local = [(0.5 * length, 0.5 * width), (-0.5 * length, 0.5 * width),
-             (-0.5 * length, -0.5 * width), (0.5 * length, -0.5 * width)]
-    rings = np.stack([np.stack([x + c * f - s * lft, y + s * f + c * lft], axis=-1)
-                      for f, lft in local], axis=1)
-    return shapely.polygons(rings)
-
-
-def assert_first_contact_at_zero(case):
-    car, cyc = case.car, case.cyclist
-    gaps = shapely.distance(
-        shapely_boxes(car.track.x, car.track.y, car.track.yaw, car.length, car.width),
-        shapely_boxes(cyc.track.x, cyc.track.y, cyc.track.yaw, cyc.length, cyc.width))
-    # touching at t = 0 (to the 1 nm contact tolerance of the core's box test), apart before
-    hits = gaps <= 1e-6
-    assert case.t[-1] == 0.0
-    assert hits[-1], 'the boxes must touch at t = 0'
-    assert not hits[:-1].any(), f'boxes touch before t = 0 at t = {case.t[np.argmax(hits)]}'
 
 
 def constant(t, value):

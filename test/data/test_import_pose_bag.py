@@ -4,10 +4,9 @@
 
 from __future__ import annotations
 
-import importlib.util
 import json
-from pathlib import Path
 
+from import_helpers import assert_first_contact_at_zero, EXAMPLES, examples_module
 from mcap.reader import make_reader
 import numpy as np
 import pytest
@@ -20,39 +19,9 @@ from fcw_ros.io.csv_import import load_csv_cases
 from fcw_ros.io.impact import assemble_case, RawTrack
 from fcw_ros.io.pose_bag import load_pose_bag, marker_footprints, write_pose_bag
 
-ROOT = Path(__file__).resolve().parents[2]
-EXAMPLE = ROOT / 'examples' / 'pose_bag'
-CSV = ROOT / 'examples' / 'csv'
-
-
-def load_examples_module():
-    spec = importlib.util.spec_from_file_location('make_examples',
-                                                  ROOT / 'examples' / 'make_examples.py')
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
-
-
-EX = load_examples_module()
-
-
-def shapely_boxes(x, y, yaw, length, width):
-    c, s = np.cos(yaw), np.sin(yaw)
-    local = [(0.5 * length, 0.5 * width), (-0.5 * length, 0.5 * width),
-             (-0.5 * length, -0.5 * width), (0.5 * length, -0.5 * width)]
-    rings = np.stack([np.stack([x + c * f - s * lft, y + s * f + c * lft], axis=-1)
-                      for f, lft in local], axis=1)
-    return shapely.polygons(rings)
-
-
-def assert_first_contact_at_zero(case):
-    car, cyc = case.car, case.cyclist
-    gaps = shapely.distance(
-        shapely_boxes(car.track.x, car.track.y, car.track.yaw, car.length, car.width),
-        shapely_boxes(cyc.track.x, cyc.track.y, cyc.track.yaw, cyc.length, cyc.width))
-    # touching at t = 0 (to the 1 nm contact tolerance of the core's box test), apart before
-    hits = gaps <= 1e-6
-    assert case.t[-1] == 0.0 and hits[-1] and not hits[:-1].any()
+EXAMPLE = EXAMPLES / 'pose_bag'
+CSV = EXAMPLES / 'csv'
+EX = examples_module()
 
 
 @pytest.fixture(scope='module')
