@@ -1,0 +1,181 @@
+# Copyright 2026 The fcw_ros Authors
+# SPDX-License-Identifier: Apache-2.0
+"""The whole graph in one process: same tables as the core, bags replay, bad input survives."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Any
+
+import pytest
+
+rclpy = pytest.importorskip('rclpy')
+from rclpy.executors import SingleThreadedExecutor  # noqa: E402
+from rclpy.parameter import Parameter  # noqa: E402
+
+from fcw_msgs import msg as fm  # noqa: E402
+from fcw_ros import sweep  # noqa: E402
+from fcw_ros.core.evaluate import evaluate_case_by_stages, run_sweep  # noqa: E402
+from fcw_ros.core.results import read_outcomes_csv, write_outcomes_csv  # noqa: E402
+from fcw_ros.io import messages as conv  # noqa: E402
+from fcw_ros.io.bag import iter_bag_messages, OUTCOMES_TOPIC, read_outcomes  # noqa: E402
+from fcw_ros.io.cases import write_cases  # noqa: E402
+from fcw_ros.nodes.common import pipeline_qos  # noqa: E402
+from fcw_ros.nodes.driver_model import DriverModelNode  # noqa: E402
+from fcw_ros.nodes.evaluator import EvaluatorNode  # noqa: E402
+from fcw_ros.nodes.fcw import FcwNode  # noqa: E402
+from fcw_ros.nodes.sensor import SensorNode  # noqa: E402
+from nodes_helpers import (braking_case, occluded_case, ros_context, SMALL_GRID,  # noqa: E402
+                           small_cases, spin_until)
+
+GRID_ARGS = ['--fov', '30', '70', '--trigger', '1.7', '2.6', '--reaction', '0.6', '1.2']
+
+
+@pytest.fixture(scope='module')
+def case_file(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    path = tmp_path_factory.mktemp('cases') / 'cases.jsonl'
+    write_cases(path, [*small_cases(8), occluded_case(), braking_case()])
+    with open(path, 'a', encoding='utf-8') as handle:
+        handle.write('{"format": "fcw-case/1", "case_id": "BAD-1", "weight": -2}\n')
+    return path
+
+
+@pytest.fixture(scope='module')
+def graph_run(case_file: Path, tmp_path_factory: pytest.TempPathFactory) -> Path:
+    out = tmp_path_factory.mktemp('graph')
+    assert sweep.main(['--cases', str(case_file), '--out', str(out), '--quiet',
+                       *GRID_ARGS]) == 0
+    return out
+
+
+def test_graph_and_core_tables_are_byte_identical(graph_run: Path, case_file: Path,
+                                                  tmp_path: Path) -> None:
+    assert sweep.main(['--cases', str(case_file), '--out', str(tmp_path), '--quiet',
+                       '--engine', 'core', *GRID_ARGS]) == 0
+    for name in ('outcomes.csv', 'summary.csv'):
+        assert (graph_run / name).read_bytes() == (tmp_path / name).read_bytes(), name
+    records = read_outcomes_csv(graph_run / 'outcomes.csv')
+    assert len(records) == 10 * len(SMALL_GRID)
+    assert {r.outcome for r in records} >= {'avoided', 'no_effect'}
+    run = json.loads((graph_run / 'run.json').read_text())
+    assert run['counts']['bad_input'] == 1 and 'BAD-1' in run['bad_cases'][0]
+    assert run['counts']['missing'] == 0 and run['engine'] == 'graph'
+    assert run['grid']['combinations'] == len(SMALL_GRID)
+
+
+def test_graph_records_every_topic(graph_run: Path) -> None:
+    run = json.loads((graph_run / 'run.json').read_text())
+    counts: dict[str, int] = {}
+    for item in iter_bag_messages(run['bag']):
+        counts[item.topic] = counts.get(item.topic, 0) + 1
+    assert counts == {topic: 10 for topic in (
+        '/fcw/scenario', '/fcw/detections', '/fcw/warnings', '/fcw/brake_commands',
+        '/fcw/outcomes')}
+    assert run['counts']['messages_recorded'] == 50
+    assert sorted(read_outcomes(run['bag']), key=lambda r: r.case_id) == \
+        sorted(read_outcomes_csv(graph_run / 'outcomes.csv'), key=lambda r: r.case_id)
+
+
+def test_evaluator_bag_replayed_by_case_player_gives_the_same_outcomes(graph_run: Path,
+                                                                      tmp_path: Path) -> None:
+    bag = json.loads((graph_run / 'run.json').read_text())['bag']
+    assert sweep.main(['--bag', bag, '--out', str(tmp_path), '--quiet', '--no-bag',
+                       '--executor', 'single', *GRID_ARGS]) == 0
+    assert (tmp_path / 'outcomes.csv').read_bytes() == (graph_run / 'outcomes.csv').read_bytes()
+
+
+def test_resume_keeps_finished_cases_and_runs_the_rest(graph_run: Path, case_file: Path,
+                                                       tmp_path: Path) -> None:
+    full = read_outcomes_csv(graph_run / 'outcomes.csv')
+    per_case = len(SMALL_GRID)
+    write_outcomes_csv(tmp_path / 'outcomes.csv', full[:3 * per_case + 2])
+    with open(tmp_path / 'outcomes.csv', 'a', encoding='utf-8') as handle:
+        handle.write('GEN-11-00003,CN,1.0,30.0,1.')   # a row cut by the interruption
+    assert sweep.main(['--cases', str(case_file), '--out', str(tmp_path), '--quiet',
+                       '--resume', *GRID_ARGS]) == 0
+    assert (tmp_path / 'outcomes.csv').read_bytes() == (graph_run / 'outcomes.csv').read_bytes()
+    assert (tmp_path / 'summary.csv').read_bytes() == (graph_run / 'summary.csv').read_bytes()
+    counts = json.loads((tmp_path / 'run.json').read_text())['counts']
+    assert (counts['resumed'], counts['run']) == (3, 7)
+
+
+def test_single_threaded_executor_gives_the_same_records() -> None:
+    cases = small_cases(4)
+    result = sweep.run_graph(cases, SMALL_GRID, executor='single', max_in_flight=0)
+    assert result.records == run_sweep(cases, SMALL_GRID)
+    assert not result.stalled and not result.interrupted
+
+
+def test_malformed_scenario_is_answered_invalid_and_the_graph_goes_on(
+        capfd: pytest.CaptureFixture[str]) -> None:
+    good = small_cases(3)
+    bad = conv.case_to_scenario(good[1], index=1, count=3)
+    bad.cyclist.x = bad.cyclist.x[:-5]
+    nan = conv.case_to_scenario(good[2], index=2, count=4)
+    nan.car.speed = conv.to_float_field([float('nan')] * len(nan.car.speed))
+    messages = [conv.case_to_scenario(good[0], index=0, count=4), bad, nan,
+                conv.case_to_scenario(good[2], index=3, count=4)]
+    messages[-1].case_id = 'LAST'
+    overrides: dict[str, list[Any]] = {
+        'sensor': [Parameter('fovs_deg', value=list(SMALL_GRID.fovs_deg))],
+        'fcw': [Parameter('triggers_s', value=list(SMALL_GRID.triggers_s))],
+        'driver_model': [Parameter('reactions_s', value=list(SMALL_GRID.reactions_s))],
+    }
+    with ros_context() as context:
+        executor = SingleThreadedExecutor(context=context)
+        nodes = [SensorNode(context=context, parameter_overrides=overrides['sensor']),
+                 FcwNode(context=context, parameter_overrides=overrides['fcw']),
+                 DriverModelNode(context=context, parameter_overrides=overrides['driver_model']),
+                 EvaluatorNode(context=context)]
+        tester = rclpy.create_node('tester', context=context)
+        got: list[Any] = []
+        tester.create_subscription(fm.Outcomes, '/fcw/outcomes', got.append, pipeline_qos(10))
+        pub = tester.create_publisher(fm.Scenario, '/fcw/scenario', pipeline_qos(10))
+        for node in [*nodes, tester]:
+            executor.add_node(node)
+        try:
+            assert spin_until(executor, lambda: pub.get_subscription_count() >= 3
+                              and nodes[0].publisher.get_subscription_count() >= 1
+                              and nodes[1].publisher.get_subscription_count() >= 2
+                              and nodes[2].publisher.get_subscription_count() >= 1)
+            for msg in messages:
+                pub.publish(msg)
+            assert spin_until(executor, lambda: len(got) >= 4)
+            assert spin_until(executor, lambda: nodes[3].done.done())
+        finally:
+            for node in [*nodes, tester]:
+                executor.remove_node(node)
+                node.destroy_node()
+            executor.shutdown()
+    by_id = {m.case_id: m for m in got}
+    assert not by_id[good[1].case_id].valid
+    assert 'cyclist.track.x' in by_id[good[1].case_id].error
+    assert len(by_id[good[1].case_id].outcome) == 0
+    assert not by_id[good[2].case_id].valid and 'car.track.speed' in by_id[good[2].case_id].error
+    assert by_id[good[0].case_id].valid and by_id['LAST'].valid
+    assert conv.outcomes_from_msg(by_id[good[0].case_id]) == \
+        evaluate_case_by_stages(good[0], SMALL_GRID)
+    err = capfd.readouterr().err
+    assert good[1].case_id in err and 'cyclist.track.x' in err
+    assert nodes[0].skipped == [good[1].case_id, good[2].case_id]
+
+
+def test_sweep_exits_non_zero_when_outcomes_are_missing(case_file: Path, tmp_path: Path,
+                                                      monkeypatch: pytest.MonkeyPatch) -> None:
+    """A case lost in the graph (here: the driver drops it) stalls; the sweep says so."""
+    lost = small_cases(8)[5].case_id
+    respond = DriverModelNode._respond
+
+    def dropping(self: DriverModelNode, case: Any, msg: Any) -> None:
+        if case.case_id != lost:
+            respond(self, case, msg)
+
+    monkeypatch.setattr(DriverModelNode, '_respond', dropping)
+    code = sweep.main(['--cases', str(case_file), '--out', str(tmp_path), '--quiet',
+                       '--stall-timeout', '1', *GRID_ARGS])
+    assert code == sweep.EXIT_MISSING
+    run = json.loads((tmp_path / 'run.json').read_text())
+    assert run['missing_cases'] == [lost] and run['stalled']
+    finished = {r.case_id for r in read_outcomes_csv(tmp_path / 'outcomes.csv')}
+    assert len(finished) == 9 and lost not in finished
