@@ -21,14 +21,14 @@ one scan step that also falls between two grid samples cannot be seen and is not
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass
 import math
 from typing import Any, Literal
 
 import numpy as np
 from numpy.typing import NDArray
 
-from fcw_ros.core.case import Case, case_from_dict, DT, FORMAT, interp_yaw
+from fcw_ros.core.case import (Case, case_from_dict, DT, FloatArray, FORMAT, interp_yaw, Track,
+                               TRACK_FIELDS)
 from fcw_ros.core.errors import CaseError
 from fcw_ros.core.geometry import boxes_intersect
 
@@ -42,16 +42,16 @@ __all__ = [
     'speed_from_positions',
 ]
 
-FloatArray = NDArray[np.float64]
 AlignMode = Literal['contact', 'given']
 ALIGN_MODES = ('contact', 'given')
 _BISECT_TOL_S = 1e-9
 _MAX_REFINE = 50
 
 
-@dataclass(frozen=True, eq=False)
-class RawTrack:
-    """Samples of one road user on the reconstruction's own clock (not yet on the grid).
+class RawTrack(Track):
+    """Samples of one road user on the reconstruction's own clock (not yet on the grid): a
+    :class:`~fcw_ros.core.case.Track` with the same fields, not checked until
+    :func:`check_raw_track`.
 
     :param t: sample times (s), strictly increasing
     :param x: box centre x (m)
@@ -59,15 +59,6 @@ class RawTrack:
     :param yaw: heading of the long axis (rad)
     :param speed: speed (m/s, >= 0)
     """
-
-    t: FloatArray
-    x: FloatArray
-    y: FloatArray
-    yaw: FloatArray
-    speed: FloatArray
-
-    def __len__(self) -> int:
-        return int(self.t.shape[0])
 
     def shifted(self, offset_s: float) -> RawTrack:
         """The same samples with ``offset_s`` subtracted from every time."""
@@ -232,7 +223,7 @@ def first_contact_time(car: RawTrack, car_size: tuple[float, float],
 
 
 def _track_dict(track: RawTrack) -> dict[str, FloatArray]:
-    return {'t': track.t, 'x': track.x, 'y': track.y, 'yaw': track.yaw, 'speed': track.speed}
+    return {name: getattr(track, name) for name in TRACK_FIELDS}
 
 
 def assemble_case(case_id: str, *, car: RawTrack, car_size: tuple[float, float],
