@@ -11,7 +11,7 @@ This module also holds the small CSV table reader the PCM importer uses.
 
 from __future__ import annotations
 
-from collections.abc import Mapping, Sequence
+from collections.abc import Iterator, Mapping, Sequence
 import csv
 from dataclasses import dataclass, field
 import math
@@ -226,20 +226,27 @@ def _positive(row: Row, column: str, path: str, case_id: str, *,
     return value
 
 
-def _read_cases_table(path: PathLike, errors: ErrorSink, delimiter: str | None
-                      ) -> dict[str, _CaseRow]:
-    table = read_table(path, required=CASES_REQUIRED,
-                       optional=[c for c in CASES_COLUMNS if c not in CASES_REQUIRED],
-                       delimiter=delimiter)
+def _case_rows(table: Table, errors: ErrorSink) -> Iterator[tuple[Row, str]]:
+    """The rows of ``table`` with their case id. A row that does not fit the header rules out
+    its case; a row without a case id is an error and is skipped."""
     for error, bad_row in zip(table.errors, table.bad_rows):
         errors.add(error, bad_row.get('case_id') or None)
-    cases: dict[str, _CaseRow] = {}
     for row in table.rows:
         case_id = row.get('case_id')
         if not case_id:
             errors.add(CaseFormatError(table.path, 'empty case id', line=row.line,
                                        field='case_id'))
             continue
+        yield row, case_id
+
+
+def _read_cases_table(path: PathLike, errors: ErrorSink, delimiter: str | None
+                      ) -> dict[str, _CaseRow]:
+    table = read_table(path, required=CASES_REQUIRED,
+                       optional=[c for c in CASES_COLUMNS if c not in CASES_REQUIRED],
+                       delimiter=delimiter)
+    cases: dict[str, _CaseRow] = {}
+    for row, case_id in _case_rows(table, errors):
         if case_id in cases or case_id in errors.bad_cases:
             first = cases[case_id].line if case_id in cases else None
             reason = 'duplicate case id' + (f' (first on line {first})' if first else '')
@@ -273,16 +280,9 @@ def _read_samples_table(path: PathLike, errors: ErrorSink, delimiter: str | None
                         ) -> tuple[str, bool, dict[tuple[str, str], _Samples]]:
     table = read_table(path, required=SAMPLES_REQUIRED, optional=('speed',),
                        delimiter=delimiter)
-    for error, bad_row in zip(table.errors, table.bad_rows):
-        errors.add(error, bad_row.get('case_id') or None)
     has_speed = 'speed' in table.columns
     samples: dict[tuple[str, str], _Samples] = {}
-    for row in table.rows:
-        case_id = row.get('case_id')
-        if not case_id:
-            errors.add(CaseFormatError(table.path, 'empty case id', line=row.line,
-                                       field='case_id'))
-            continue
+    for row, case_id in _case_rows(table, errors):
         participant = row.get('participant').lower()
         try:
             if participant not in PARTICIPANTS:

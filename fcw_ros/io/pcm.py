@@ -16,7 +16,7 @@ is at ``t = 0`` and everything after it is dropped.
 
 from __future__ import annotations
 
-from collections.abc import Mapping, Sequence
+from collections.abc import Iterator, Mapping, Sequence
 from dataclasses import dataclass, field
 import math
 import os
@@ -123,10 +123,15 @@ def _case_id(row: Row, path: str, errors: ErrorSink | None, prefix: str) -> str 
     return f'{prefix}{raw}'
 
 
-def _add_table_errors(table: Table, errors: ErrorSink, prefix: str) -> None:
-    """Rows that do not fit the header rule out their case."""
+def _case_rows(table: Table, errors: ErrorSink, prefix: str) -> Iterator[tuple[Row, str]]:
+    """The rows of ``table`` with their case id. A row that does not fit the header rules out
+    its case; a row without a case number is an error and is skipped."""
     for error, row in zip(table.errors, table.bad_rows):
         errors.add(error, _case_id(row, table.path, None, prefix))
+    for row in table.rows:
+        case_id = _case_id(row, table.path, errors, prefix)
+        if case_id is not None:
+            yield row, case_id
 
 
 def _integer(row: Row, column: str, path: str, case_id: str, decimal: str) -> int:
@@ -152,12 +157,8 @@ def _read_participants(path: str, errors: ErrorSink, prefix: str, decimal: str,
                        delimiter: str | None) -> dict[str, dict[str, _Participant]]:
     table = read_table(path, required=('FALL', 'BETNR', 'TYPEPCM', 'LENGTH', 'WIDTH'),
                        optional=('CGFRONT',), aliases=_ALIASES, delimiter=delimiter)
-    _add_table_errors(table, errors, prefix)
     out: dict[str, dict[str, _Participant]] = {}
-    for row in table.rows:
-        case_id = _case_id(row, path, errors, prefix)
-        if case_id is None:
-            continue
+    for row, case_id in _case_rows(table, errors, prefix):
         try:
             part = _part_key(row, path, case_id, decimal)
             if part in out.get(case_id, {}):
@@ -187,12 +188,8 @@ def _read_dynamics(path: str, errors: ErrorSink, prefix: str, decimal: str,
     columns = ('STEP', 'XPOS', 'YPOS', 'VX', 'VY', 'PSI')
     table = read_table(path, required=('FALL', 'BETNR', *columns), aliases=_ALIASES,
                        delimiter=delimiter)
-    _add_table_errors(table, errors, prefix)
     out: dict[tuple[str, str], _Dynamics] = {}
-    for row in table.rows:
-        case_id = _case_id(row, path, errors, prefix)
-        if case_id is None:
-            continue
+    for row, case_id in _case_rows(table, errors, prefix):
         try:
             part = _part_key(row, path, case_id, decimal)
             values = tuple(parse_number(row, c, path, case_id=case_id, decimal=decimal)
@@ -229,13 +226,9 @@ def _read_view_objects(path: str, errors: ErrorSink, prefix: str, decimal: str,
                        ) -> dict[str, list[dict[str, Any]]]:
     table = read_table(path, required=('FALL', 'LINENO', 'POINTNO', 'X', 'Y'),
                        optional=('Z',), aliases=_ALIASES, delimiter=delimiter)
-    _add_table_errors(table, errors, prefix)
     lines: dict[str, dict[int, dict[int, tuple[float, float]]]] = {}
     first_line: dict[tuple[str, int], int] = {}
-    for row in table.rows:
-        case_id = _case_id(row, path, errors, prefix)
-        if case_id is None:
-            continue
+    for row, case_id in _case_rows(table, errors, prefix):
         try:
             line_no = _integer(row, 'LINENO', path, case_id, decimal)
             point_no = _integer(row, 'POINTNO', path, case_id, decimal)
@@ -272,12 +265,8 @@ def _read_case_info(path: str, errors: ErrorSink, prefix: str, decimal: str,
                     delimiter: str | None) -> dict[str, _Info]:
     table = read_table(path, required=('FALL',), optional=('SCENARIO', 'WEIGHT', 'BRAKE_STEP'),
                        aliases=_ALIASES, delimiter=delimiter)
-    _add_table_errors(table, errors, prefix)
     out: dict[str, _Info] = {}
-    for row in table.rows:
-        case_id = _case_id(row, path, errors, prefix)
-        if case_id is None:
-            continue
+    for row, case_id in _case_rows(table, errors, prefix):
         try:
             if case_id in out:
                 raise CaseFormatError(path, f'case given twice (first on line '
