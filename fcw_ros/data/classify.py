@@ -4,7 +4,8 @@
 
 The classes follow the paper's definitions, which group crashes by what the car does:
 
-1. A car that moves against its heading (reversing) is ``OTHER``.
+1. A car that moves against its heading (reversing: its last 0.5 m of displacement runs
+   against its yaw) is ``OTHER``.
 2. A car *turning* near the impact is ``TL`` or ``TR`` whatever the cyclist does. A turn
    is a heading change of at least :data:`MIN_TURN_DEG` over the last
    :data:`WINDOW_S` seconds together with a path curvature of at least
@@ -55,10 +56,11 @@ MIN_TURN_CURVATURE = 1.0 / 35.0
 CURVATURE_BASE_M = 2.0
 """Arc length over which the curvature is measured (m)."""
 SMOOTHING_SAMPLES = 21
-"""The car's yaw is averaged over this many samples (0.2 s) against measurement noise."""
+"""The car's yaw and position are averaged over this many samples (0.2 s) against
+measurement noise before the curvature is measured."""
 LONGITUDINAL_MAX_DEG = 45.0
 HEAD_ON_MIN_DEG = 135.0
-_MIN_MOVE_M = 0.2
+_MIN_MOVE_M = 0.5
 
 
 @dataclass(frozen=True)
@@ -132,7 +134,8 @@ def features(case: Case, *, window_s: float = WINDOW_S) -> Features:
     sel = t >= t[-1] - window_s - 1e-9
     yaw = _smooth(np.unwrap(car.yaw[sel]), SMOOTHING_SAMPLES)
     turn = float(yaw[-1] - yaw[0])
-    steps = np.hypot(np.diff(car.x[sel]), np.diff(car.y[sel]))
+    steps = np.hypot(np.diff(_smooth(car.x[sel], SMOOTHING_SAMPLES)),
+                     np.diff(_smooth(car.y[sel], SMOOTHING_SAMPLES)))
     arc = np.concatenate(([0.0], np.cumsum(steps)))
     peak = 0.0
     if arc[-1] > CURVATURE_BASE_M:
