@@ -6,12 +6,13 @@ A synthetic crash is designed in *design time* ``tau``: each agent follows a pla
 :class:`Path` (parametrised by arc length, built from a curvature profile) at a speed
 given by a :class:`SpeedProfile` (piecewise-linear speed, so positions are exact
 integrals of speed). The design puts the two boxes in touch near ``tau = 0``.
-:func:`realise` then finds the actual first contact ``tau_c`` of the two oriented boxes,
-samples both motions on the case grid ``t_k = (k - K) * DT`` placed so that
+:func:`sample_scene` then finds the actual first contact ``tau_c`` of the two oriented
+boxes, samples both motions on the case grid ``t_k = (k - K) * DT`` placed so that
 ``t = 0`` falls half a step after ``tau_c`` (the boxes overlap at ``t = 0`` and are
 apart at every earlier sample, with a margin of half a step of relative motion either
-side), and checks this on the sampled, rounded values, with a margin of
-:data:`MARGIN`, before building the :class:`~fcw_ros.core.case.Case`.
+side); :func:`realise` moves the result into the world frame, rounds it and checks
+this again on the rounded values, with a margin of :data:`MARGIN`, before building the
+:class:`~fcw_ros.core.case.Case`.
 """
 
 from __future__ import annotations
@@ -404,7 +405,6 @@ def realise(case_id: str, scenario: str, sampled: Sampled, *,
                       (scene.car_size[0], scene.car_size[1], car),
                       (scene.cyclist_size[0], scene.cyclist_size[1], cyclist),
                       occ, sampled.original_brake_time, dict(meta or {}))
-
 
 
 def touching_centres(car_x: ArrayLike, car_y: ArrayLike, car_heading: ArrayLike,
