@@ -24,6 +24,7 @@ stay in ``outcomes.csv``; ``--resume`` continues from them).
 from __future__ import annotations
 
 import argparse
+import functools
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from datetime import datetime, timezone
@@ -84,8 +85,8 @@ class RunResult:
 def apply_classifier(cases: Sequence[Case], classify: Classifier | None) -> list[Case]:
     """Give every ``UNKNOWN`` case the label ``classify`` returns; other cases are kept.
 
-    With ``classify=None`` (the default until the trajectory classifier exists) UNKNOWN
-    cases keep their label and are summarised as their own group.
+    With ``classify=None`` UNKNOWN cases keep their label and are summarised as their
+    own group.
 
     :param cases: validated cases
     :param classify: case -> scenario label, or None
@@ -275,8 +276,25 @@ def build_parser(prog: str = 'python -m fcw_ros.core') -> argparse.ArgumentParse
     parser.add_argument('--source', metavar='LABEL', dest='source_label',
                         help='data source label written to DIR/run.json (default: from the '
                         'case file name, or "synthetic cases" when every case says so)')
+    parser.add_argument('--traffic', choices=('right', 'left'), default='right',
+                        help='driving side used to classify UNKNOWN cases into nearside and '
+                        'farside, turning left and right (default: %(default)s)')
+    parser.add_argument('--no-classify', action='store_true',
+                        help='keep UNKNOWN cases UNKNOWN instead of classifying them from '
+                        'their trajectories')
     parser.add_argument('--quiet', action='store_true', help='no progress on stderr')
     return parser
+
+
+def default_classifier(traffic: str = 'right') -> Classifier:
+    """The trajectory classifier of fcw_ros.data for UNKNOWN cases.
+
+    Imported here, at the command-line layer, so that the simulation modules of the core
+    do not depend on the data package.
+    """
+    from fcw_ros.data.classify import classify_case
+
+    return functools.partial(classify_case, traffic=traffic)
 
 
 def grid_from_args(args: argparse.Namespace) -> ParamGrid:
@@ -316,8 +334,8 @@ def main(argv: Sequence[str] | None = None, *, classify: Classifier | None = Non
     """Entry point of ``python -m fcw_ros.core``.
 
     :param argv: arguments (default: ``sys.argv[1:]``)
-    :param classify: labels UNKNOWN cases; None keeps them UNKNOWN (hook for the
-        trajectory classifier)
+    :param classify: labels UNKNOWN cases; None means the trajectory classifier of
+        :mod:`fcw_ros.data.classify` (``--traffic``), or none with ``--no-classify``
     :param stdout: stream for the table (default: ``sys.stdout``)
     :param stderr: stream for progress and errors (default: ``sys.stderr``)
     :returns: exit status
@@ -331,6 +349,8 @@ def main(argv: Sequence[str] | None = None, *, classify: Classifier | None = Non
     except ParameterError as exc:
         parser.error(_option_message(exc))  # exits with status 2
     out = Path(args.out)
+    if classify is None and not args.no_classify:
+        classify = default_classifier(args.traffic)
 
     def progress(done: int, total: int) -> None:
         if not args.quiet:

@@ -78,17 +78,21 @@ def _small_grid() -> ParamGrid:
     return ParamGrid(fovs_deg=(30.0, 70.0), triggers_s=(2.0,), reactions_s=(0.6, 1.2))
 
 
-def _expected(case_file: Path, grid: ParamGrid) -> list[Any]:
+def _expected(case_file: Path, grid: ParamGrid, *, classify: bool = True) -> list[Any]:
+    """The core's records for the file; UNKNOWN labels as the CLI's default classifier says."""
     cases: list[Case] = load_cases(case_file).cases
+    if classify:
+        cases = cli.apply_classifier(cases, cli.default_classifier())
     return [r for case in cases for r in evaluate_case(case, grid)]
 
 
 def test_run_writes_tables_and_reports_bad_cases(case_file: Path, tmp_path: Path) -> None:
     out = tmp_path / 'out'
-    code, stdout, stderr = _run(['--cases', str(case_file), '--out', str(out), *SMALL_ARGS])
+    code, stdout, stderr = _run(['--cases', str(case_file), '--out', str(out), *SMALL_ARGS,
+                                 '--no-classify'])
     assert code == 0, stderr
     records = read_outcomes_csv(out / 'outcomes.csv')
-    assert records == _expected(case_file, _small_grid())
+    assert records == _expected(case_file, _small_grid(), classify=False)
     assert len(records) == 4 * 4
     assert (out / 'outcomes.csv').read_text().split('\n')[0] == ','.join(OUTCOME_COLUMNS)
     assert read_summary_csv(out / 'summary.csv') == summarize(records)
@@ -109,6 +113,21 @@ def test_run_writes_tables_and_reports_bad_cases(case_file: Path, tmp_path: Path
     # SPEC 8: reason empty exactly for avoided and mitigated; no times without a warning
     assert all((r.reason == '') == (r.outcome != 'no_effect') for r in records)
     assert all(r.brake_time_s is None for r in records if r.warning_time_s is None)
+
+
+def test_unknown_cases_are_classified_by_default(case_file: Path, tmp_path: Path) -> None:
+    """Without --no-classify, the car-behind-cyclist UNKNOWN case becomes longitudinal."""
+    out = tmp_path / 'out'
+    code, _, stderr = _run(['--cases', str(case_file), '--out', str(out), *SMALL_ARGS])
+    assert code == 0, stderr
+    records = read_outcomes_csv(out / 'outcomes.csv')
+    assert {r.scenario for r in records if r.case_id == 'U-1'} == {'L'}
+    assert {r.scenario for r in records if r.case_id != 'U-1'} == {'L', 'CN'}
+    assert 'UNKNOWN' not in {r.scenario for r in read_summary_csv(out / 'summary.csv')}
+    # classification changes the label only, never a simulated number
+    assert [(r.case_id, r.outcome, r.impact_speed_mps) for r in records] == [
+        (r.case_id, r.outcome, r.impact_speed_mps)
+        for r in _expected(case_file, _small_grid(), classify=False)]
 
 
 def test_run_json(case_file: Path, tmp_path: Path) -> None:
