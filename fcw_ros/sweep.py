@@ -161,7 +161,7 @@ def load_data(cases_path: str | None = None, bag_path: str | None = None) -> Dat
         return DataSet(list(result.cases), Path(path).name, str(path), synthetic,
                        list(result.errors))
     try:
-        from fcw_ros.data import ensure_default_population  # type: ignore[attr-defined]  # noqa: PLC0415
+        from fcw_ros.data import ensure_default_population  # noqa: PLC0415
     except ImportError:
         ensure_default_population = None
     if ensure_default_population is not None:

@@ -267,8 +267,9 @@ class EvaluatorNode(ValidatedNode):
     @property
     def complete(self) -> bool:
         """True once every case announced by the scenarios (``count``) is done."""
-        return self.expected_count is not None and all(
-            i in self._finished for i in range(self.expected_count))
+        if self.expected_count is None or len(self._finished) < self.expected_count:
+            return False
+        return all(i in self._finished for i in range(self.expected_count))
 
     @property
     def pending_cases(self) -> int:

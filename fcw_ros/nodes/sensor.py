@@ -3,8 +3,8 @@
 """The ``sensor`` node: per scenario, the detection series of every configured FOV.
 
 Subscribes to ``/fcw/scenario`` (serialised; decoded by the process-wide
-:data:`~fcw_ros.io.messages.SHARED_SCENARIO_DECODER`) and publishes one ``fcw_msgs/Detections`` per case on
-``/fcw/detections`` (SPEC.md section 2), computed by
+:data:`~fcw_ros.io.messages.SHARED_SCENARIO_DECODER`) and publishes one
+``fcw_msgs/Detections`` per case on ``/fcw/detections`` (SPEC.md section 2), computed by
 :func:`fcw_ros.core.sensor.detect_many` (the line of sight once for all FOVs). A malformed
 scenario is logged with its case id and field, and skipped.
 """

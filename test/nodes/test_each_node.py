@@ -30,8 +30,8 @@ from fcw_ros.nodes.driver_model import DriverModelNode  # noqa: E402
 from fcw_ros.nodes.evaluator import EvaluatorNode  # noqa: E402
 from fcw_ros.nodes.fcw import FcwNode  # noqa: E402
 from fcw_ros.nodes.sensor import SensorNode  # noqa: E402
-from nodes_helpers import (braking_case, occluded_case, ros_context, SMALL_GRID, small_cases,  # noqa: E402
-                           spin_until, with_occluder)
+from nodes_helpers import (braking_case, occluded_case, ros_context, SMALL_GRID,  # noqa: E402
+                           small_cases, spin_until, with_occluder)
 
 GRID = SMALL_GRID
 
@@ -255,7 +255,8 @@ def test_case_player_reports_bad_cases_and_plays_poses(harness: Harness, tmp_pat
     harness.wait(poses, 1)
     harness.wait(car, case.n_samples)
     assert [p.pose.position.x for p in car] == list(good.x)
-    yaw = 2.0 * np.arctan2([p.pose.orientation.z for p in car], [p.pose.orientation.w for p in car])
+    yaw = 2.0 * np.arctan2([p.pose.orientation.z for p in car],
+                           [p.pose.orientation.w for p in car])
     np.testing.assert_allclose(np.unwrap(yaw), np.unwrap(case.car.track.yaw), atol=1e-12)
     stamps = [c.clock.sec * 10**9 + c.clock.nanosec for c in clock]
     assert stamps == sorted(stamps) and len(set(stamps)) == len(stamps)

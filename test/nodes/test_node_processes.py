@@ -1,6 +1,6 @@
 # Copyright 2026 The fcw_ros Authors
 # SPDX-License-Identifier: Apache-2.0
-"""The nodes as separate processes on this session's domain, and SIGINT in the middle of a sweep."""
+"""The nodes as separate processes on this session's domain; SIGINT in the middle of a sweep."""
 
 from __future__ import annotations
 
