@@ -157,9 +157,11 @@ def load_data(cases_path: str | None = None, bag_path: str | None = None) -> Dat
     path = cases_path or bag_path
     if path:
         result = load_case_source(path)
-        synthetic = any(bool(c.meta.get('synthetic')) for c in result.cases[:1])
-        return DataSet(list(result.cases), Path(path).name, str(path), synthetic,
-                       list(result.errors))
+        synthetic = bool(result.cases) and all(_is_synthetic(c) for c in result.cases)
+        label = Path(path).name
+        if synthetic and 'synthetic' not in label.lower():
+            label += ' (synthetic)'
+        return DataSet(list(result.cases), label, str(path), synthetic, list(result.errors))
     try:
         from fcw_ros.data import ensure_default_population  # noqa: PLC0415
     except ImportError:
@@ -187,6 +189,12 @@ def load_data(cases_path: str | None = None, bag_path: str | None = None) -> Dat
                    'fcw_ros.core.testing', True,
                    note='no default population and no sample bag: using 50 generated '
                         'test cases')
+
+
+def _is_synthetic(case: Case) -> bool:
+    """Generated cases say so: ``meta.synthetic``, a ``SYN-`` id, or a synthetic source."""
+    return (bool(case.meta.get('synthetic')) or case.case_id.startswith('SYN-')
+            or 'synthetic' in str(case.meta.get('source', '')).lower())
 
 
 def read_bag_cases(path: Path) -> Any:

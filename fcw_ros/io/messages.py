@@ -173,7 +173,8 @@ def scenario_to_case(msg: Any, *, source: str | None = None) -> Case:
 
     The validation is the core's (:func:`~fcw_ros.core.case.case_from_dict`), so a
     malformed message (arrays of different lengths, NaN, empty tracks, a bad polygon)
-    raises the same error a bad case file would.
+    raises the same error a bad case file would. A non-empty ``source`` goes to
+    ``case.meta['source']``.
 
     :param msg: an ``fcw_msgs/Scenario`` (rclpy or rosbags class)
     :param source: where it comes from, for error messages (e.g. a topic or bag name)
@@ -199,6 +200,8 @@ def scenario_to_case(msg: Any, *, source: str | None = None) -> Case:
                     'track': _track_dict(msg.cyclist)},
         'occluders': occluders,
     }
+    if msg.source:
+        raw['meta'] = {'source': str(msg.source)}
     return case_from_dict(raw, source=source)
 
 

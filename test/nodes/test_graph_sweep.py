@@ -26,7 +26,7 @@ from fcw_ros.nodes.driver_model import DriverModelNode  # noqa: E402
 from fcw_ros.nodes.evaluator import EvaluatorNode  # noqa: E402
 from fcw_ros.nodes.fcw import FcwNode  # noqa: E402
 from fcw_ros.nodes.sensor import SensorNode  # noqa: E402
-from nodes_helpers import (braking_case, occluded_case, ros_context, SMALL_GRID,  # noqa: E402
+from nodes_helpers import (braking_case, occluded_case, ROOT, ros_context, SMALL_GRID,  # noqa: E402
                            small_cases, spin_until)
 
 GRID_ARGS = ['--fov', '30', '70', '--trigger', '1.7', '2.6', '--reaction', '0.6', '1.2']
@@ -179,3 +179,25 @@ def test_sweep_exits_non_zero_when_outcomes_are_missing(case_file: Path, tmp_pat
     assert run['missing_cases'] == [lost] and run['stalled']
     finished = {r.case_id for r in read_outcomes_csv(tmp_path / 'outcomes.csv')}
     assert len(finished) == 9 and lost not in finished
+
+
+def test_shipped_sample_bag_replays_to_its_recorded_outcomes(tmp_path: Path) -> None:
+    """bags/sample_sweep.mcap: its scenarios through the core give the outcomes it holds
+    (if the core's semantics change, regenerate it as bags/README.md says)."""
+    bag = ROOT / 'bags' / 'sample_sweep.mcap'
+    assert sweep.main(['--bag', str(bag), '--out', str(tmp_path), '--quiet', '--engine',
+                       'core']) == 0
+    recorded = read_outcomes(bag)
+    assert read_outcomes_csv(tmp_path / 'outcomes.csv') == recorded
+    run = json.loads((tmp_path / 'run.json').read_text())
+    assert run['synthetic'] and 'synthetic' in run['source']
+
+
+def test_report_and_scene_bag_options(case_file: Path, tmp_path: Path) -> None:
+    pytest.importorskip('matplotlib')
+    code = sweep.main(['--cases', str(case_file), '--out', str(tmp_path), '--quiet',
+                       '--engine', 'core', '--report', '--record-scenes', '2', *GRID_ARGS])
+    assert code == 0
+    assert (tmp_path / 'report.md').exists()
+    topics = {item.topic for item in iter_bag_messages(tmp_path / 'scenes')}
+    assert '/clock' in topics and any('markers' in t for t in topics)
