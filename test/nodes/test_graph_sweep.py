@@ -26,8 +26,8 @@ from fcw_ros.nodes.driver_model import DriverModelNode  # noqa: E402
 from fcw_ros.nodes.evaluator import EvaluatorNode  # noqa: E402
 from fcw_ros.nodes.fcw import FcwNode  # noqa: E402
 from fcw_ros.nodes.sensor import SensorNode  # noqa: E402
-from nodes_helpers import (braking_case, occluded_case, ROOT, ros_context, SMALL_GRID,  # noqa: E402
-                           small_cases, spin_until)
+from nodes_helpers import (braking_case, occluded_case, ROOT, ros_context,  # noqa: E402
+                           SMALL_GRID, small_cases, spin_until)
 
 GRID_ARGS = ['--fov', '30', '70', '--trigger', '1.7', '2.6', '--reaction', '0.6', '1.2']
 
