@@ -30,8 +30,8 @@ from fcw_ros.nodes.driver_model import DriverModelNode  # noqa: E402
 from fcw_ros.nodes.evaluator import EvaluatorNode  # noqa: E402
 from fcw_ros.nodes.fcw import FcwNode  # noqa: E402
 from fcw_ros.nodes.sensor import SensorNode  # noqa: E402
-from nodes_helpers import (braking_case, occluded_case, ros_context, SMALL_GRID,  # noqa: E402
-                           small_cases, spin_until, with_occluder)
+from nodes_helpers import (braking_case, occluded_case, ROOT, ros_context,  # noqa: E402
+                           SMALL_GRID, small_cases, spin_until, with_occluder)
 
 GRID = SMALL_GRID
 
@@ -261,3 +261,15 @@ def test_case_player_reports_bad_cases_and_plays_poses(harness: Harness, tmp_pat
     stamps = [c.clock.sec * 10**9 + c.clock.nanosec for c in clock]
     assert stamps == sorted(stamps) and len(set(stamps)) == len(stamps)
     assert 'BROKEN-1' in capfd.readouterr().err
+
+
+def test_case_player_gives_up_when_the_graph_never_comes(
+        harness: Harness, capfd: pytest.CaptureFixture[str]) -> None:
+    player = harness.add(CasePlayerNode(context=harness.context, parameter_overrides=_params(
+        bag_file=str(ROOT / 'bags' / 'sample_sweep.mcap'), min_subscribers=4,
+        wait_timeout_s=0.3)))
+    assert len(player.cases) == 12 and player.source == 'sample_sweep.mcap'
+    harness.collect(fm.Scenario, '/fcw/scenario')
+    assert spin_until(harness.executor, lambda: player.done.done(), timeout=5.0)
+    assert player.failed and player.published == 0
+    assert 'graph not ready' in capfd.readouterr().err
