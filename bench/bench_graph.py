@@ -4,7 +4,8 @@
 
 Same cases, same grid (SPEC.md section 7), same process:
 
-1. core only: :func:`fcw_ros.core.evaluate.run_sweep` (one process);
+1. core only: :func:`fcw_ros.core.evaluate.run_sweep` (one process), as it is and with
+   the garbage-collector settings the sweep uses (:func:`fcw_ros.sweep.tuned_gc`);
 2. core as ``sweep --engine core`` does it: the same plus writing outcomes.csv and
    summary.csv;
 3. the graph as ``sweep`` does it (:func:`fcw_ros.sweep.run_graph`): the five nodes under
@@ -70,13 +71,17 @@ def main(argv: list[str] | None = None) -> int:
     load_s = time.perf_counter() - t0
     n_sims = len(cases) * len(PAPER_GRID)
 
+    from fcw_ros.sweep import run_graph, tuned_gc
+
     t0 = time.perf_counter()
     cpu0 = time.process_time()
     core = run_sweep(cases, PAPER_GRID)
     core_s = time.perf_counter() - t0
     core_cpu_s = time.process_time() - cpu0
-
-    from fcw_ros.sweep import run_graph
+    with tuned_gc():   # the collector settings run_graph and sweep --engine core use
+        t0 = time.perf_counter()
+        run_sweep(cases, PAPER_GRID)
+        core_gc_s = time.perf_counter() - t0
 
     with tempfile.TemporaryDirectory(prefix='bench_graph_') as tmp:
         out = Path(tmp)
@@ -114,6 +119,7 @@ def main(argv: list[str] | None = None) -> int:
         'load_s': round(load_s, 3),
         'core_only_s': round(core_s, 3),
         'core_only_cpu_s': round(core_cpu_s, 3),
+        'core_only_tuned_gc_s': round(core_gc_s, 3),
         'core_with_tables_s': round(core_tables_s, 3),
         'graph_s': round(graph_s, 3),
         'graph_cpu_s': round(graph_cpu_s, 3),

@@ -23,9 +23,11 @@ expected outcome is there, 1 when some are missing, 2 on bad arguments or input,
 from __future__ import annotations
 
 import argparse
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterator, Sequence
+import contextlib
 from dataclasses import asdict, dataclass, field
 import datetime
+import gc
 import importlib.metadata
 import json
 import os
@@ -279,6 +281,25 @@ def grid_from_params(params_file: str | None = None, *, fovs: Sequence[float] | 
 
 # --------------------------------------------------------------------------- engines
 
+@contextlib.contextmanager
+def tuned_gc(threshold: int = 20_000) -> Iterator[None]:
+    """Fewer garbage-collector passes while a sweep allocates millions of small objects.
+
+    The objects alive at the start (the cases, the modules) are frozen out of the
+    collector's scans and the first-generation threshold is raised; both are restored
+    afterwards. Nothing is left uncollected: cycles are still found, only less often.
+    """
+    old = gc.get_threshold()
+    gc.collect()
+    gc.freeze()
+    gc.set_threshold(threshold, max(old[1], 20), max(old[2], 20))
+    try:
+        yield
+    finally:
+        gc.set_threshold(*old)
+        gc.unfreeze()
+
+
 @dataclass
 class SweepResult:
     """What an engine produced."""
@@ -311,18 +332,19 @@ def run_core(cases: Sequence[Case], grid: ParamGrid, *, workers: int = 1,
     finished: set[str] = set()
     size = max(1, chunk * max(1, workers))
     interrupted = False
-    for lo in range(0, len(cases), size):
-        if stop():
-            interrupted = True
-            break
-        part = cases[lo:lo + size]
-        new = run_sweep(part, grid, workers=workers if len(part) > 1 else 1)
-        records.extend(new)
-        finished.update(c.case_id for c in part)
-        if writer is not None:
-            writer.write(new)
-        if progress is not None:
-            progress.update(len(finished))
+    with tuned_gc():
+        for lo in range(0, len(cases), size):
+            if stop():
+                interrupted = True
+                break
+            part = cases[lo:lo + size]
+            new = run_sweep(part, grid, workers=workers if len(part) > 1 else 1)
+            records.extend(new)
+            finished.update(c.case_id for c in part)
+            if writer is not None:
+                writer.write(new)
+            if progress is not None:
+                progress.update(len(finished))
     return SweepResult(records, finished, interrupted=interrupted,
                        seconds=time.perf_counter() - start)
 
@@ -385,6 +407,8 @@ def run_graph(cases: Sequence[Case], grid: ParamGrid, *, source: str = '',
             progress.update(len(finished))
 
     interrupted = stalled = False
+    gc_settings = tuned_gc()
+    gc_settings.__enter__()
     try:
         evaluator = EvaluatorNode(context=context, on_case=on_case, parameter_overrides=params(
             outcomes_csv=str(outcomes_csv), append=append, bag_path=str(bag_path),
@@ -430,6 +454,7 @@ def run_graph(cases: Sequence[Case], grid: ParamGrid, *, source: str = '',
                 break
             spinner.spin_once(timeout_sec=0.1)
     finally:
+        gc_settings.__exit__(None, None, None)
         for node in nodes:
             close = getattr(node, 'close', None)
             if callable(close):
