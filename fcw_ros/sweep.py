@@ -85,6 +85,7 @@ class Progress:
         self.start = time.monotonic()
         self._last_draw = 0.0
         self._last_decile = -1
+        self._last_done = -1
         self._tty = bool(getattr(self.stream, 'isatty', lambda: False)())
 
     def line(self, done: int) -> str:
@@ -95,9 +96,14 @@ class Progress:
         return (f'[{"#" * filled}{"." * (width - filled)}] {done}/{self.total} {self.label} '
                 f'{100.0 * frac:5.1f}% {done / elapsed:8.1f} {self.label}/s')
 
+    def restart(self) -> None:
+        """Count the rate from now (e.g. once the graph is ready)."""
+        self.start = time.monotonic()
+
     def update(self, done: int, *, force: bool = False) -> None:
-        if not self.enabled:
+        if not self.enabled or (force and done == self._last_done):
             return
+        self._last_done = done
         now = time.monotonic()
         if self._tty:
             if force or now - self._last_draw >= 0.1:
@@ -437,11 +443,14 @@ def run_graph(cases: Sequence[Case], grid: ParamGrid, *, source: str = '',
         recording = bool(bag_path)
 
         def ready() -> bool:
-            return (player.publisher.get_subscription_count() >= 3
-                    and sensor.publisher.get_subscription_count() >= (2 if recording else 1)
-                    and fcw.publisher.get_subscription_count() >= 2
-                    and driver.publisher.get_subscription_count() >= 1
-                    and evaluator.publisher.get_subscription_count() >= 1)
+            ok = (player.publisher.get_subscription_count() >= 3
+                  and sensor.publisher.get_subscription_count() >= (2 if recording else 1)
+                  and fcw.publisher.get_subscription_count() >= 2
+                  and driver.publisher.get_subscription_count() >= 1
+                  and evaluator.publisher.get_subscription_count() >= 1)
+            if ok and progress is not None and player.published == 0:
+                progress.restart()
+            return ok
 
         player.play(cases, source=source, ready=ready)
         last_news[0] = time.monotonic()
@@ -572,6 +581,14 @@ def _canonical(records: Sequence[OutcomeRecord], order: Sequence[str]) -> list[O
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Run a sweep; see ``sweep --help``."""
+    try:
+        return _main(argv)
+    except KeyboardInterrupt:   # before the run started (loading): nothing to finalise
+        print('sweep: interrupted', file=sys.stderr)
+        return EXIT_INTERRUPTED
+
+
+def _main(argv: Sequence[str] | None) -> int:
     from fcw_ros.nodes.common import StopFlag  # noqa: PLC0415 (keeps --help free of rclpy)
 
     args = parse_args(argv)
