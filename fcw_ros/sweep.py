@@ -440,11 +440,9 @@ def run_graph(cases: Sequence[Case], grid: ParamGrid, *, source: str = '',
             spinner = SingleThreadedExecutor(context=context)
         for node in nodes:
             spinner.add_node(node)
-        recording = bool(bag_path)
-
         def ready() -> bool:
             ok = (player.publisher.get_subscription_count() >= 3
-                  and sensor.publisher.get_subscription_count() >= (2 if recording else 1)
+                  and sensor.publisher.get_subscription_count() >= 2
                   and fcw.publisher.get_subscription_count() >= 2
                   and driver.publisher.get_subscription_count() >= 1
                   and evaluator.publisher.get_subscription_count() >= 1)
@@ -462,6 +460,11 @@ def run_graph(cases: Sequence[Case], grid: ParamGrid, *, source: str = '',
                 stalled = True
                 break
             spinner.spin_once(timeout_sec=0.1)
+        if not interrupted and not stalled:
+            # the detections of the last cases may still be on their way to the bag
+            settle_until = time.monotonic() + 2.0
+            while not evaluator.recording_complete and time.monotonic() < settle_until:
+                spinner.spin_once(timeout_sec=0.05)
     finally:
         gc_settings.__exit__(None, None, None)
         for node in nodes:

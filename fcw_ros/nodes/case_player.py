@@ -78,6 +78,15 @@ def _non_negative(name: str) -> Callable[[float], float]:
     return lambda v: finite(name, v, minimum=0.0)
 
 
+def _counts(name: str) -> Callable[[Sequence[int]], tuple[int, ...]]:
+    def check(values: Sequence[int]) -> tuple[int, ...]:
+        out = tuple(int(v) for v in values)
+        if len(out) != 3 or min(out) < 0:
+            raise ParameterError(name, f'expected three integers >= 0, got {list(out)}')
+        return out
+    return check
+
+
 def _count(name: str) -> Callable[[int], int]:
     def check(value: int) -> int:
         if int(value) < 0:
@@ -97,8 +106,12 @@ PLAYER_PARAMS = (
     Param('min_subscribers', 3, 'Matched subscriptions on /fcw/scenario to wait for before '
           'publishing (sensor, driver_model, evaluator).', check=_count('min_subscribers'),
           int_range=(0, 1000)),
-    Param('wait_for_graph', True, 'Also wait for a publisher and a subscriber on every '
-          'downstream /fcw topic.'),
+    Param('wait_for_graph', True, 'Also wait for a publisher and downstream_subscribers '
+          'subscribers on every downstream /fcw topic.'),
+    Param('downstream_subscribers', [2, 2, 1], 'Subscribers to wait for on /fcw/detections '
+          '(fcw, evaluator), /fcw/warnings (driver_model, evaluator) and '
+          '/fcw/brake_commands (evaluator).', check=_counts('downstream_subscribers'),
+          constraints='three integers >= 0'),
     Param('wait_timeout_s', 30.0, 'Give up (error, nothing published) when the graph is not '
           'ready after this long (s); 0 waits forever.', check=_non_negative('wait_timeout_s'),
           float_range=(0.0, 3600.0)),
@@ -199,8 +212,9 @@ class CasePlayerNode(ValidatedNode):
         if self.publisher.get_subscription_count() < self.p['min_subscribers']:
             return False
         if self.p['wait_for_graph']:
-            for topic in (DETECTIONS_TOPIC, WARNINGS_TOPIC, BRAKE_COMMANDS_TOPIC):
-                if self.count_publishers(topic) < 1 or self.count_subscribers(topic) < 1:
+            for topic, need in zip((DETECTIONS_TOPIC, WARNINGS_TOPIC, BRAKE_COMMANDS_TOPIC),
+                                   self.p['downstream_subscribers']):
+                if self.count_publishers(topic) < 1 or self.count_subscribers(topic) < need:
                     return False
         return True
 

@@ -10,7 +10,9 @@ gives an error log naming the case and the field, and an ``Outcomes`` message wi
 ``valid = false`` and ``error`` set; the graph goes on.
 
 It also records every /fcw topic, as received (serialised CDR), into an MCAP bag in
-rosbag2 layout with the message definitions embedded (``bag_path``), appends the records
+rosbag2 layout with the message definitions embedded (``bag_path``; it subscribes to
+``/fcw/detections`` for that, with or without a bag, so the graph looks the same to the
+case_player), appends the records
 of each case to ``outcomes_csv`` as soon as they are known (flushed, so an interrupted run
 keeps every finished case), and writes ``summary_csv`` when the run is complete and on
 shutdown. :meth:`EvaluatorNode.close` finalises all three; it runs on shutdown and SIGINT.
@@ -34,10 +36,10 @@ from fcw_ros.core.outcome import CaseKinematics, evaluate_brake, Outcome
 from fcw_ros.core.results import (OutcomeWriter, read_outcomes_csv, summarize,
                                   write_outcomes_csv, write_summary_csv)
 from fcw_ros.io.bag import BagRecorder, FCW_TOPICS
-from fcw_ros.io.messages import (brake_commands_from_msg, outcomes_to_msg,
+from fcw_ros.io.messages import (brake_commands_from_msg, outcomes_to_msg, peek_case_id,
                                  SHARED_SCENARIO_DECODER, warnings_from_msg)
 from fcw_ros.nodes.common import (BRAKE_COMMANDS_TOPIC, DEFAULT_QOS_DEPTH, DETECTIONS_TOPIC,
-                                  OUTCOMES_TOPIC, Param, PendingCases, pipeline_qos,
+                                  finite, OUTCOMES_TOPIC, Param, PendingCases, pipeline_qos,
                                   QOS_DEPTH_DESCRIPTION, run_node, SCENARIO_TOPIC,
                                   ValidatedNode, WARNINGS_TOPIC)
 from fcw_msgs.msg import BrakeCommands, Detections, Outcomes, Scenario, Warnings
@@ -67,6 +69,9 @@ EVALUATOR_PARAMS = (
           'order (the scenario index) if cases finished out of order.', read_only=True),
     Param('shutdown_when_done', False, 'Finalise bag and tables and stop once every case '
           'announced by the scenarios (their count) is done.', read_only=True),
+    Param('linger_s', 2.0, 'After the last outcome, wait at most this long (s) for recorded '
+          'messages still on their way (the detections of the last cases) before finishing.',
+          check=lambda v: finite('linger_s', v, minimum=0.0), float_range=(0.0, 60.0)),
     Param('frame_id', 'map', 'Frame id of the output header.', read_only=True),
     Param('qos_depth', DEFAULT_QOS_DEPTH, QOS_DEPTH_DESCRIPTION, read_only=True,
           int_range=(1, 1_000_000)),
@@ -161,10 +166,14 @@ class EvaluatorNode(ValidatedNode):
             self.create_subscription(Warnings, WARNINGS_TOPIC, self.on_warnings, qos, raw=True),
             self.create_subscription(BrakeCommands, BRAKE_COMMANDS_TOPIC,
                                      self.on_brake_commands, qos, raw=True),
+            # always subscribed, so the graph looks the same with or without a bag
+            self.create_subscription(Detections, DETECTIONS_TOPIC, self.on_detections, qos,
+                                     raw=True),
         ]
-        if self.bag is not None:
-            self._inputs.append(self.create_subscription(
-                Detections, DETECTIONS_TOPIC, self.on_detections, qos, raw=True))
+        self.settled = Future()
+        self._detections_seen: set[str] = set()
+        self._settle_timer: Any = None
+        self._done_at = 0.0
 
     # ------------------------------------------------------------------ inputs
 
@@ -175,6 +184,11 @@ class EvaluatorNode(ValidatedNode):
     def on_detections(self, raw: bytes) -> None:
         """Record the detections (they are not needed for the outcome)."""
         self._record(DETECTIONS_TOPIC, raw)
+        if self.bag is not None:
+            try:
+                self._detections_seen.add(peek_case_id(raw))
+            except ValueError:
+                pass
 
     def on_scenario(self, raw: bytes) -> None:
         """Record and validate a scenario; answer a malformed one with an invalid outcome."""
@@ -261,8 +275,39 @@ class EvaluatorNode(ValidatedNode):
             self.on_case(result)
         if self.complete and not self.done.done():
             self.done.set_result(len(self.results))
-            if self.p['shutdown_when_done']:
-                self.close()
+            self._done_at = time.monotonic()
+            if not self._settle():
+                self._settle_timer = self.create_timer(0.05, self._settle)
+
+    @property
+    def recording_complete(self) -> bool:
+        """True when the bag holds the detections of every valid finished case (or no bag).
+
+        The outcome of a case needs its scenario, warnings and brake commands, so those are
+        recorded by then; the detections travel on their own and may still be on the way.
+        """
+        if self.bag is None:
+            return True
+        return all(r.case_id in self._detections_seen for r in self.results if r.valid)
+
+    def _settle(self) -> bool:
+        """Complete :attr:`settled` once the recording is complete or ``linger_s`` passed."""
+        if self.settled.done():
+            return True
+        waited = time.monotonic() - self._done_at
+        if not self.recording_complete and waited < self.p['linger_s']:
+            return False
+        if not self.recording_complete:
+            missing = [r.case_id for r in self.results
+                       if r.valid and r.case_id not in self._detections_seen]
+            self.get_logger().warning(
+                f'finishing without the detections of {len(missing)} case(s) in the bag: '
+                + ', '.join(missing[:5]))
+        if self._settle_timer is not None:
+            self.destroy_timer(self._settle_timer)
+            self._settle_timer = None
+        self.settled.set_result(len(self.results))
+        return True
 
     @property
     def complete(self) -> bool:
@@ -308,11 +353,12 @@ class EvaluatorNode(ValidatedNode):
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the evaluator node (``ros2 run fcw_ros evaluator [--ros-args ...]``).
 
-    With ``shutdown_when_done`` the process exits once the run is complete.
+    With ``shutdown_when_done`` the process exits once the run is complete (and the bag
+    holds everything that belongs to it, or ``linger_s`` has passed).
     """
     def until_done(node: Any) -> Future:
         if node.p['shutdown_when_done']:
-            return node.done
+            return node.settled
         return Future()
 
     return run_node(EvaluatorNode, argv, until_done=until_done)
