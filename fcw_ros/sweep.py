@@ -10,10 +10,13 @@ grid straight on :func:`fcw_ros.core.evaluate.run_sweep`. Both write, under ``--
 
 - ``outcomes.csv`` and ``summary.csv`` (SPEC.md section 8), rows in case order then grid
   order; the two engines give byte-identical files;
-- ``run.json``: data source, grid, counts, versions, timings;
+- ``run.json``: data source, grid, counts, versions, timings; ``errors.txt`` (one line
+  per rejected case) and ``table1.txt`` (the Table-1-like summary, also printed);
 - with the graph, the MCAP bag of every /fcw topic (``bag/``, rosbag2 layout).
 
-Bad cases are skipped and reported (case id and field). SIGINT (or SIGTERM) stops the
+``UNKNOWN`` cases are classified from their trajectories first (as ``python -m
+fcw_ros.core`` does; ``--no-classify`` keeps them). Bad cases are skipped and reported
+(case id and field). SIGINT (or SIGTERM) stops the
 run cleanly: the bag is finalised and the CSVs hold every finished case; ``--resume``
 then completes the rest without recomputing finished cases. Exit status: 0 when every
 expected outcome is there, 1 when some are missing, 2 on bad arguments or input,
@@ -53,6 +56,8 @@ __all__ = ['SweepResult', 'grid_from_params', 'load_data', 'main', 'run_core', '
 OUTCOMES_FILE = 'outcomes.csv'
 SUMMARY_FILE = 'summary.csv'
 RUN_FILE = 'run.json'
+ERRORS_FILE = 'errors.txt'
+TABLE_FILE = 'table1.txt'
 BAG_NAME = 'bag'
 EXIT_OK, EXIT_MISSING, EXIT_USAGE, EXIT_INTERRUPTED = 0, 1, 2, 130
 
@@ -516,7 +521,7 @@ def _next_bag(out_dir: Path, resume: bool) -> Path:
 
 def _prepare_fresh(out_dir: Path) -> None:
     """Remove the outputs of an earlier run in ``out_dir`` (only files the sweep writes)."""
-    for name in (OUTCOMES_FILE, SUMMARY_FILE, RUN_FILE):
+    for name in (OUTCOMES_FILE, SUMMARY_FILE, RUN_FILE, ERRORS_FILE, TABLE_FILE):
         (out_dir / name).unlink(missing_ok=True)
     for bag in [out_dir / BAG_NAME, *out_dir.glob(f'{BAG_NAME}_*')]:
         if bag.is_dir() and (bag / 'metadata.yaml').exists() or (
@@ -565,6 +570,12 @@ def parse_args(argv: Sequence[str] | None) -> argparse.Namespace:
                         help='graph engine: give up when no outcome comes for S seconds')
     parser.add_argument('--executor', choices=('events', 'single'), default='events',
                         help='graph engine: rclpy executor (default: %(default)s)')
+    parser.add_argument('--traffic', choices=('right', 'left'), default='right',
+                        help='driving side used to classify UNKNOWN cases (as python -m '
+                        'fcw_ros.core does; default: %(default)s)')
+    parser.add_argument('--no-classify', action='store_true',
+                        help='keep UNKNOWN cases UNKNOWN instead of classifying them from '
+                        'their trajectories')
     parser.add_argument('--quiet', action='store_true', help='no progress bar, no table')
     args = parser.parse_args(argv)
     if args.workers < 1:
@@ -608,6 +619,13 @@ def _main(argv: Sequence[str] | None) -> int:
         print(f'sweep: error: {exc}', file=sys.stderr)
         return EXIT_USAGE
     _duplicates(data)
+    n_unknown = sum(1 for c in data.cases if c.scenario == 'UNKNOWN')
+    if n_unknown and not args.no_classify:
+        from fcw_ros.core.cli import apply_classifier, default_classifier  # noqa: PLC0415
+
+        data.cases = apply_classifier(data.cases, default_classifier(args.traffic))
+        say(f'classified {n_unknown} UNKNOWN case(s) from their trajectories '
+            f'({args.traffic}-hand traffic)')
     timings['load_s'] = time.perf_counter() - t0
     if data.note:
         say(f'note: {data.note}')
@@ -617,6 +635,10 @@ def _main(argv: Sequence[str] | None) -> int:
         print('sweep: error: no valid case to run', file=sys.stderr)
         return EXIT_USAGE
     out_dir.mkdir(parents=True, exist_ok=True)
+    from fcw_ros.io.cases import error_record  # noqa: PLC0415
+
+    (out_dir / ERRORS_FILE).write_text(''.join(f'{error_record(e)}\n' for e in data.errors),
+                                       encoding='utf-8')
     outcomes_path = out_dir / OUTCOMES_FILE
     order = [c.case_id for c in data.cases]
     kept: list[OutcomeRecord] = []
@@ -688,6 +710,8 @@ def _main(argv: Sequence[str] | None) -> int:
             'messages_recorded': result.messages,
         },
         'bad_cases': [str(e) for e in data.errors],
+        'n_rejected': len(data.errors),
+        'classified_unknown': 0 if args.no_classify else n_unknown,
         'invalid_cases': invalid,
         'missing_cases': missing[:1000],
         'interrupted': result.interrupted,
@@ -703,10 +727,12 @@ def _main(argv: Sequence[str] | None) -> int:
     }
     (out_dir / RUN_FILE).write_text(json.dumps(run_info, indent=2, allow_nan=False) + '\n',
                                     encoding='utf-8')
+    table = format_table1(rows, label=_label) if rows else ''
+    (out_dir / TABLE_FILE).write_text(table, encoding='utf-8')
     if not args.quiet and rows:
         print(f'\n{data.source}: {expected} cases x {len(grid)} combinations '
               f'({args.engine}, {result.seconds:.2f} s)\n')
-        print(format_table1(rows, label=_label))
+        print(table)
     if result.interrupted:
         print(f'sweep: interrupted; {len(finished)}/{expected} cases finished, written to '
               f'{out_dir} (rerun with --resume to complete)', file=sys.stderr)

@@ -62,6 +62,8 @@ def test_graph_and_core_tables_are_byte_identical(graph_run: Path, case_file: Pa
     assert run['counts']['bad_input'] == 1 and 'BAD-1' in run['bad_cases'][0]
     assert run['counts']['missing'] == 0 and run['engine'] == 'graph'
     assert run['grid']['combinations'] == len(SMALL_GRID)
+    assert 'BAD-1' in (graph_run / 'errors.txt').read_text()
+    assert (graph_run / 'table1.txt').read_text().startswith('Best combination')
 
 
 def test_graph_records_every_topic(graph_run: Path) -> None:
@@ -201,3 +203,21 @@ def test_report_and_scene_bag_options(case_file: Path, tmp_path: Path) -> None:
     assert (tmp_path / 'report.md').exists()
     topics = {item.topic for item in iter_bag_messages(tmp_path / 'scenes')}
     assert '/clock' in topics and any('markers' in t for t in topics)
+
+
+def test_unknown_cases_are_classified_like_the_core_cli(tmp_path: Path) -> None:
+    from fcw_ros.core import cli as core_cli
+
+    cases = [c.with_scenario('UNKNOWN') for c in small_cases(5)]
+    write_cases(tmp_path / 'unknown.jsonl', cases)
+    args = ['--cases', str(tmp_path / 'unknown.jsonl'), *GRID_ARGS]
+    assert sweep.main([*args, '--out', str(tmp_path / 'graph'), '--quiet']) == 0
+    assert core_cli.main([*args, '--out', str(tmp_path / 'cli'), '--quiet']) == 0
+    for name in ('outcomes.csv', 'summary.csv'):
+        assert (tmp_path / 'graph' / name).read_bytes() == (tmp_path / 'cli' / name).read_bytes()
+    scenarios = {r.scenario for r in read_outcomes_csv(tmp_path / 'graph' / 'outcomes.csv')}
+    assert 'UNKNOWN' not in scenarios
+    assert sweep.main([*args, '--out', str(tmp_path / 'raw'), '--quiet', '--engine', 'core',
+                       '--no-classify']) == 0
+    assert {r.scenario for r in read_outcomes_csv(tmp_path / 'raw' / 'outcomes.csv')} == \
+        {'UNKNOWN'}
