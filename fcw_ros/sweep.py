@@ -635,6 +635,8 @@ def _main(argv: Sequence[str] | None) -> int:
         print('sweep: error: no valid case to run', file=sys.stderr)
         return EXIT_USAGE
     out_dir.mkdir(parents=True, exist_ok=True)
+    if not args.resume:
+        _prepare_fresh(out_dir)
     from fcw_ros.io.cases import error_record  # noqa: PLC0415
 
     (out_dir / ERRORS_FILE).write_text(''.join(f'{error_record(e)}\n' for e in data.errors),
@@ -655,8 +657,6 @@ def _main(argv: Sequence[str] | None) -> int:
         write_outcomes_csv(outcomes_path, kept)
         say(f'resume: {len(done_ids)} finished case(s) kept, '
             f'{len(data.cases) - len(done_ids)} to run')
-    elif not args.resume:
-        _prepare_fresh(out_dir)
     done_before = {r.case_id for r in kept}
     todo = [c for c in data.cases if c.case_id not in done_before]
     expected = len(data.cases)
