@@ -255,6 +255,8 @@ def _iter_rosbag2(path: Path, topics: set[str] | None) -> Iterator[BagMessage]:
 
     with Reader(path) as reader:
         conns = [c for c in reader.connections if topics is None or c.topic in topics]
+        if not conns:   # (an empty list would mean every connection to rosbags)
+            return
         store = _typestore_from_defs((c.msgtype, 'ros2msg' if c.msgdef.data else '',
                                       c.msgdef.data) for c in conns)
         for conn, timestamp, data in reader.messages(connections=conns):
@@ -269,6 +271,9 @@ def _iter_mcap(path: Path, topics: set[str] | None) -> Iterator[BagMessage]:
         reader = make_reader(handle)
         summary = reader.get_summary()
         schemas = summary.schemas if summary is not None else {}
+        if topics is not None and summary is not None and not any(
+                channel.topic in topics for channel in summary.channels.values()):
+            return
         store = _typestore_from_defs((s.name, s.encoding, s.data.decode('utf-8'))
                                      for s in schemas.values())
         for schema, channel, message in reader.iter_messages(

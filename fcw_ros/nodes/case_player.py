@@ -2,8 +2,8 @@
 # SPDX-License-Identifier: Apache-2.0
 """The ``case_player`` node: publishes one ``fcw_msgs/Scenario`` per case.
 
-Cases come from a case file (fcw-case/1 JSON Lines, ``.jsonl`` / ``.jsonl.gz``), from a
-bag (a rosbag2 directory or an ``.mcap`` file: the ``/fcw/scenario`` topic of a bag the
+Cases come from a case file (fcw-case/1 JSON Lines, ``.jsonl`` / ``.jsonl.gz``), from CSV
+tables (``cases.csv``, ``samples.csv``, ``occluders.csv``), from a bag (a rosbag2 directory or an ``.mcap`` file: the ``/fcw/scenario`` topic of a bag the
 evaluator recorded, or a pose-level bag of car and cyclist ``PoseStamped``), or, inside
 the ``sweep``, from :meth:`CasePlayerNode.play`. Bad cases are logged (case id and field)
 and left out.
@@ -48,10 +48,12 @@ CYCLIST_POSE_TOPIC = '/cyclist/pose'
 
 
 def load_case_source(path: str | os.PathLike[str]) -> Any:
-    """Read cases from a case file or a bag.
+    """Read cases from a case file, CSV tables or a bag.
 
-    :param path: ``.jsonl`` / ``.jsonl.gz`` case file, rosbag2 directory or ``.mcap`` file
-        (its ``/fcw/scenario`` topic, else a pose-level bag of one case)
+    :param path: ``.jsonl`` / ``.jsonl.gz`` case file; CSV tables (``cases.csv`` with
+        ``samples.csv`` and optionally ``occluders.csv`` beside it, or their directory;
+        see ``docs/import.md``); rosbag2 directory or ``.mcap`` file (its ``/fcw/scenario``
+        topic, else a pose-level bag of one case)
     :returns: a :class:`fcw_ros.io.cases.LoadResult`
     :raises FormatError: when the path cannot be read at all
     """
@@ -59,6 +61,17 @@ def load_case_source(path: str | os.PathLike[str]) -> Any:
 
     path = Path(path)
     name = path.name.lower()
+    tables = path if path.is_dir() else path.parent
+    if name.endswith('.csv') or (path.is_dir() and (path / 'cases.csv').is_file()):
+        from fcw_ros.io.csv_import import load_csv_cases  # noqa: PLC0415
+
+        cases_csv = path if name.endswith('.csv') else path / 'cases.csv'
+        samples_csv = tables / 'samples.csv'
+        if not samples_csv.is_file():
+            raise FormatError(str(cases_csv), f'CSV cases need {samples_csv} beside them')
+        occluders = tables / 'occluders.csv'
+        return load_csv_cases(cases_csv, samples_csv,
+                              occluders if occluders.is_file() else None)
     if path.is_dir() or name.endswith('.mcap'):
         result = read_scenarios(path)
         if not result.cases and not result.errors:

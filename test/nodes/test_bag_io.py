@@ -135,3 +135,11 @@ def test_recorder_refuses_misuse(tmp_path: Path) -> None:
     (tmp_path / 'garbage.mcap').write_bytes(b'not an mcap file')
     with pytest.raises(FormatError, match='cannot read bag'):
         list(bagio.iter_bag_messages(tmp_path / 'garbage.mcap'))
+
+
+def test_topics_absent_from_the_bag_give_nothing(tmp_path: Path) -> None:
+    bagio.write_scenario_bag(tmp_path / 'scen', small_cases(2))
+    for where in (tmp_path / 'scen', tmp_path / 'scen' / 'scen.mcap'):
+        assert list(bagio.iter_bag_messages(where, ['/not/there'])) == []
+        assert len(list(bagio.iter_bag_messages(where))) == 2
+    assert bagio.read_outcomes(tmp_path / 'scen') == []

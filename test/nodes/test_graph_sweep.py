@@ -221,3 +221,22 @@ def test_unknown_cases_are_classified_like_the_core_cli(tmp_path: Path) -> None:
                        '--no-classify']) == 0
     assert {r.scenario for r in read_outcomes_csv(tmp_path / 'raw' / 'outcomes.csv')} == \
         {'UNKNOWN'}
+
+
+def test_sweep_reads_csv_tables_and_pose_bags(tmp_path: Path) -> None:
+    from fcw_ros.io.csv_import import load_csv_cases
+    from fcw_ros.io.pose_bag import load_pose_bag
+
+    examples = ROOT / 'examples'
+    want = load_csv_cases(examples / 'csv' / 'cases.csv', examples / 'csv' / 'samples.csv',
+                          examples / 'csv' / 'occluders.csv').cases
+    for source in (examples / 'csv', examples / 'csv' / 'cases.csv'):
+        data = sweep.load_data(str(source))
+        assert [c.case_id for c in data.cases] == [c.case_id for c in want]
+        assert [evaluate_case_by_stages(c, SMALL_GRID) for c in data.cases] == \
+            [evaluate_case_by_stages(c, SMALL_GRID) for c in want]
+    pose = sweep.load_data(bag_path=str(examples / 'pose_bag' / 'EX-CN-01'))
+    assert [c.case_id for c in pose.cases] == \
+        [c.case_id for c in load_pose_bag(examples / 'pose_bag' / 'EX-CN-01').cases]
+    assert sweep.main(['--cases', str(examples / 'csv'), '--out', str(tmp_path), '--quiet',
+                       *GRID_ARGS]) == 0
