@@ -3,14 +3,15 @@
 """The ``case_player`` node: publishes one ``fcw_msgs/Scenario`` per case.
 
 Cases come from a case file (fcw-case/1 JSON Lines, ``.jsonl`` / ``.jsonl.gz``), from CSV
-tables (``cases.csv``, ``samples.csv``, ``occluders.csv``), from a bag (a rosbag2 directory or an ``.mcap`` file: the ``/fcw/scenario`` topic of a bag the
-evaluator recorded, or a pose-level bag of car and cyclist ``PoseStamped``), or, inside
-the ``sweep``, from :meth:`CasePlayerNode.play`. Bad cases are logged (case id and field)
-and left out.
+tables (``cases.csv``, ``samples.csv``, ``occluders.csv``), from a bag (a rosbag2
+directory or an ``.mcap`` file: the ``/fcw/scenario`` topic of a bag the evaluator
+recorded, or a pose-level bag of car and cyclist ``PoseStamped``), or, inside the
+``sweep``, from :meth:`CasePlayerNode.play`. Bad cases are logged (case id and field) and
+left out.
 
 The player waits until the graph is ready (``min_subscribers`` matched subscriptions on
-``/fcw/scenario`` and, with ``wait_for_graph``, a publisher and a subscriber on every
-downstream /fcw topic), then publishes, keeping at most ``max_in_flight`` cases without
+``/fcw/scenario`` and, with ``wait_for_graph``, a publisher and ``downstream_subscribers``
+subscribers on every downstream /fcw topic), then publishes, keeping at most ``max_in_flight`` cases without
 an answer on ``/fcw/outcomes`` (0: all at once; the topic depth must then hold them all).
 With ``publish_poses`` it also plays every case step by step for live viewers: car and
 cyclist ``geometry_msgs/PoseStamped`` and ``/clock``, at ``playback_rate`` times real time.
