@@ -11,8 +11,9 @@ left out.
 
 The player waits until the graph is ready (``min_subscribers`` matched subscriptions on
 ``/fcw/scenario`` and, with ``wait_for_graph``, a publisher and ``downstream_subscribers``
-subscribers on every downstream /fcw topic), then publishes, keeping at most ``max_in_flight`` cases without
-an answer on ``/fcw/outcomes`` (0: all at once; the topic depth must then hold them all).
+subscribers on every downstream /fcw topic), then publishes, keeping at most
+``max_in_flight`` cases without an answer on ``/fcw/outcomes`` (0: all at once; the topic
+depth must then hold them all).
 With ``publish_poses`` it also plays every case step by step for live viewers: car and
 cyclist ``geometry_msgs/PoseStamped`` and ``/clock``, at ``playback_rate`` times real time.
 """
