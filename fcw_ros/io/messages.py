@@ -19,7 +19,7 @@ from __future__ import annotations
 
 import array
 from collections import OrderedDict
-from collections.abc import Iterable, Sequence
+from collections.abc import Sequence
 import struct
 import threading
 from typing import Any

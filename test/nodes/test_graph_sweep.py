@@ -19,7 +19,7 @@ from fcw_ros import sweep  # noqa: E402
 from fcw_ros.core.evaluate import evaluate_case_by_stages, run_sweep  # noqa: E402
 from fcw_ros.core.results import read_outcomes_csv, write_outcomes_csv  # noqa: E402
 from fcw_ros.io import messages as conv  # noqa: E402
-from fcw_ros.io.bag import iter_bag_messages, OUTCOMES_TOPIC, read_outcomes  # noqa: E402
+from fcw_ros.io.bag import iter_bag_messages, read_outcomes  # noqa: E402
 from fcw_ros.io.cases import write_cases  # noqa: E402
 from fcw_ros.nodes.common import pipeline_qos  # noqa: E402
 from fcw_ros.nodes.driver_model import DriverModelNode  # noqa: E402
