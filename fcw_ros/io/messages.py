@@ -38,6 +38,7 @@ from fcw_msgs import msg as fcw_msg
 __all__ = [
     'Combination',
     'DecodedScenario',
+    'SHARED_SCENARIO_DECODER',
     'ScenarioDecoder',
     'brake_commands_from_msg',
     'brake_commands_to_msg',
