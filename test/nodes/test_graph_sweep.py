@@ -77,6 +77,19 @@ def test_graph_records_every_topic(graph_run: Path) -> None:
     assert run['counts']['messages_recorded'] == 50
     assert sorted(read_outcomes(run['bag']), key=lambda r: r.case_id) == \
         sorted(read_outcomes_csv(graph_run / 'outcomes.csv'), key=lambda r: r.case_id)
+    # the same bag through mcap's own reader and ROS 2 decoder
+    from mcap.reader import make_reader
+    from mcap_ros2.decoder import DecoderFactory
+
+    csv_rows = read_outcomes_csv(graph_run / 'outcomes.csv')
+    with open(Path(run['bag']) / 'bag.mcap', 'rb') as handle:
+        reader = make_reader(handle, decoder_factories=[DecoderFactory()])
+        decoded = {m.decoded_message.case_id: m.decoded_message for m in
+                   reader.iter_decoded_messages(topics=['/fcw/outcomes'])}
+    for case_id, msg in decoded.items():
+        rows = [r for r in csv_rows if r.case_id == case_id]
+        assert list(msg.impact_speed) == [r.impact_speed_mps for r in rows]
+        assert list(msg.outcome) == [r.outcome for r in rows]
 
 
 def test_evaluator_bag_replayed_by_case_player_gives_the_same_outcomes(graph_run: Path,
