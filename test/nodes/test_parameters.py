@@ -96,7 +96,8 @@ def test_invalid_start_up_value_names_the_parameter() -> None:
                             parameter_overrides=[Parameter('decel_mps2', value=-9.81)])
 
 
-def test_nodes_load_the_config_files() -> None:
+def test_nodes_load_the_config_files(monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.chdir(ROOT)   # case_player.yaml names the sample bag relative to the root
     with ros_context(['--ros-args', '--params-file', str(CONFIG / 'sweep.yaml')]) as context:
         nodes = [cls(context=context) for cls in (SensorNode, FcwNode, DriverModelNode)]
         try:
@@ -107,6 +108,14 @@ def test_nodes_load_the_config_files() -> None:
         finally:
             for node in nodes:
                 node.destroy_node()
+    with ros_context(['--ros-args', '--params-file', str(CONFIG / 'case_player.yaml')]
+                     ) as context:
+        player = CasePlayerNode(context=context)
+        try:
+            assert player.p['publish_poses'] and player.p['downstream_subscribers'] == (2, 2, 1)
+            assert player.p['bag_file'] == 'bags/sample_sweep.mcap'
+        finally:
+            player.destroy_node()
     with ros_context(['--ros-args', '--params-file', str(CONFIG / 'sensor.yaml')]) as context:
         node = SensorNode(context=context)
         try:
