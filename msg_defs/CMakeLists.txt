@@ -29,11 +29,8 @@ set(msg_files
   "msg/Scenario.msg"
   "msg/DetectionSeries.msg"
   "msg/Detections.msg"
-  "msg/Warning.msg"
   "msg/Warnings.msg"
-  "msg/BrakeCommand.msg"
   "msg/BrakeCommands.msg"
-  "msg/Outcome.msg"
   "msg/Outcomes.msg"
 )
 

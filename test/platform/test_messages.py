@@ -55,33 +55,36 @@ def _scenario() -> fm.Scenario:
 
 def _detections() -> fm.Detections:
     series = fm.DetectionSeries(fov_deg=50.0, range_m=50.0, mount_x=1.2, mount_y=-0.1,
-                                visibility='any_point', in_range=[True, True, False],
-                                in_fov=[False, True, True], occluded=[True, False, False],
-                                detected=[False, True, False], ever_detected=True,
+                                visibility='any_point', in_range=[1, 1, 0], in_fov=[0, 1, 1],
+                                occluded=[1, 0, 0], detected=[0, 1, 0], ever_detected=True,
                                 first_detection_time=-0.01)
-    return fm.Detections(case_id='c1', t=[-0.02, -0.01, 0.0], series=[series, series])
+    other = fm.DetectionSeries(fov_deg=70.0, range_m=40.0, visibility='centre',
+                               in_range=[0, 0, 1], in_fov=[1, 1, 1], occluded=[0, 0, 0],
+                               detected=[0, 0, 1], ever_detected=True, first_detection_time=0.0)
+    return fm.Detections(case_id='c1', t=[-0.02, -0.01, 0.0], series=[series, other])
 
 
 def _warnings() -> fm.Warnings:
-    return fm.Warnings(case_id='c1', warnings=[
-        fm.Warning(fov_deg=30.0, trigger_ttc_s=2.6, issued=True, warning_time=-2.31, delay=0.29),
-        fm.Warning(fov_deg=70.0, trigger_ttc_s=1.7, issued=False)])
+    return fm.Warnings(case_id='c1', fov_deg=[30.0, 70.0], trigger_ttc_s=[2.6, 1.7],
+                       issued=[True, False], warning_time=[-2.31, 0.0], delay=[0.29, 0.0])
 
 
 def _brake_commands() -> fm.BrakeCommands:
-    return fm.BrakeCommands(case_id='c1', commands=[
-        fm.BrakeCommand(fov_deg=30.0, trigger_ttc_s=2.6, reaction_s=0.9, has_brake_time=True,
-                        brake_time=-1.41, deceleration=7.848, applies=True, reason=''),
-        fm.BrakeCommand(fov_deg=70.0, trigger_ttc_s=1.7, reaction_s=1.2, has_brake_time=False,
-                        deceleration=7.848, applies=False, reason='not_detected')])
+    return fm.BrakeCommands(
+        case_id='c1', fov_deg=[30.0, 70.0], trigger_ttc_s=[2.6, 1.7], reaction_s=[0.9, 1.2],
+        has_brake_time=[True, False], brake_time=[-1.41, 0.0], deceleration=[7.848, 7.848],
+        applies=[True, False], reason=['', 'not_detected'])
 
 
 def _outcomes() -> fm.Outcomes:
-    return fm.Outcomes(case_id='c1', scenario='TR', weight=2.0, valid=True, error='', outcomes=[
-        fm.Outcome(fov_deg=50.0, trigger_ttc_s=2.0, reaction_s=0.6, outcome='mitigated',
-                   reason='', has_warning_time=True, warning_time=-2.0, has_brake_time=True,
-                   brake_time=-1.4, original_impact_speed=13.9, impact_speed=4.25,
-                   speed_reduction=9.65)])
+    return fm.Outcomes(
+        case_id='c1', scenario='TR', weight=2.0, valid=True, error='',
+        fov_deg=[50.0, 30.0], trigger_ttc_s=[2.0, 2.6], reaction_s=[0.6, 1.2],
+        outcome=['mitigated', 'no_effect'], reason=['', 'brake_after_impact'],
+        has_warning_time=[True, True], warning_time=[-2.0, -1.1],
+        has_brake_time=[True, True], brake_time=[-1.4, 0.1],
+        original_impact_speed=[13.9, 13.9], impact_speed=[4.25, 13.9],
+        speed_reduction=[9.65, 0.0])
 
 
 def _to_python(value: Any) -> Any:
@@ -120,6 +123,27 @@ MESSAGES = {
     'BrakeCommands': _brake_commands,
     'Outcomes': _outcomes,
 }
+
+
+def _empty_sequences(value: Any, path: str = '') -> list[str]:
+    """Names of the empty array fields of a message (recursively)."""
+    found: list[str] = []
+    if hasattr(value, 'get_fields_and_field_types'):
+        for name in value.get_fields_and_field_types():
+            found += _empty_sequences(getattr(value, name), f'{path}.{name}'.lstrip('.'))
+    elif isinstance(value, (list, tuple)) or type(value).__name__ == 'array':
+        if len(value) == 0:
+            found.append(path)
+        for i, item in enumerate(value):
+            if hasattr(item, 'get_fields_and_field_types'):
+                found += _empty_sequences(item, f'{path}[{i}]')
+    return found
+
+
+@pytest.mark.parametrize('name', sorted(MESSAGES))
+def test_sample_messages_fill_every_array(name: str) -> None:
+    """So that the round trip below compares values, not empty arrays."""
+    assert _empty_sequences(MESSAGES[name]()) == []
 
 
 @pytest.mark.parametrize('name', sorted(MESSAGES))
