@@ -63,7 +63,8 @@ test: setup
 	$(PY) -m pytest test $(PYTEST_ARGS)
 
 bench: setup
-	$(PY) bench/run_all.py $(ARGS)
+	$(PY) bench/bench_core.py --population paper
+	$(PY) bench/bench_graph.py
 
 # The ROS-native path, checked with colcon from PyPI inside the venv.
 colcon: setup
