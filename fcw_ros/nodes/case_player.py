@@ -37,12 +37,12 @@ from fcw_ros.core.errors import FcwError, FormatError, ParameterError
 from fcw_ros.io.bag import read_scenarios
 from fcw_ros.io.messages import case_to_scenario, peek_case_id
 from fcw_ros.nodes.common import (BRAKE_COMMANDS_TOPIC, DEFAULT_QOS_DEPTH, DETECTIONS_TOPIC,
-                                  finite, OUTCOMES_TOPIC, Param, pipeline_qos,
+                                  finite, NodeInterface, OUTCOMES_TOPIC, Param, pipeline_qos,
                                   QOS_DEPTH_DESCRIPTION, run_node, SCENARIO_TOPIC,
                                   ValidatedNode, WARNINGS_TOPIC)
 from fcw_msgs.msg import Outcomes, Scenario
 
-__all__ = ['CasePlayerNode', 'load_case_source', 'main']
+__all__ = ['CasePlayerNode', 'INTERFACE', 'PLAYER_PARAMS', 'load_case_source', 'main']
 
 CAR_POSE_TOPIC = '/car/pose'
 CYCLIST_POSE_TOPIC = '/cyclist/pose'
@@ -145,6 +145,20 @@ PLAYER_PARAMS = (
     Param('qos_depth', DEFAULT_QOS_DEPTH, QOS_DEPTH_DESCRIPTION, read_only=True,
           int_range=(1, 1_000_000)),
 )
+
+INTERFACE = NodeInterface(
+    'case_player',
+    'reads cases (fcw-case/1 .jsonl / .jsonl.gz, CSV tables, or a bag: the /fcw/scenario '
+    'topic the evaluator recorded, or car and cyclist poses) and publishes one scenario per '
+    'case once the graph is ready, at most max_in_flight cases ahead of the outcomes. '
+    'Optionally it plays every case step by step for live viewers.',
+    subscribes=((OUTCOMES_TOPIC, 'fcw_msgs/msg/Outcomes, flow control'),),
+    publishes=((SCENARIO_TOPIC, 'fcw_msgs/msg/Scenario'),
+               (CAR_POSE_TOPIC, 'geometry_msgs/msg/PoseStamped, with publish_poses'),
+               (CYCLIST_POSE_TOPIC, 'geometry_msgs/msg/PoseStamped, with publish_poses'),
+               ('/clock', 'rosgraph_msgs/msg/Clock, with publish_poses')),
+    params=PLAYER_PARAMS, config='config/case_player.yaml',
+    example='cases_file:=cases.jsonl.gz')
 
 
 def _quaternion_z(yaw: float) -> tuple[float, float]:
@@ -342,7 +356,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         return node.done if node.p['shutdown_when_done'] else Future()
 
     try:
-        code = run_node(factory, argv, until_done=until_done)
+        code = run_node(factory, argv, interface=INTERFACE, until_done=until_done)
     except FcwError as exc:
         print(f'error: {exc}')
         return 2

@@ -8,10 +8,15 @@ that reuses the core's validators: an invalid value (from ``--ros-args -p``, a
 ``--params-file`` or a later ``set_parameters``) is refused with the core's message,
 which names the parameter. Nodes read their current values from :attr:`ValidatedNode.p`,
 refreshed after every successful change.
+
+Each node module describes itself once in a :class:`NodeInterface` (its topics and the
+same :class:`Param` table it declares); :func:`run_node` builds the node's ``--help`` from
+it and refuses command-line arguments that are neither ROS arguments nor ``--help``.
 """
 
 from __future__ import annotations
 
+import argparse
 from collections import OrderedDict
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
@@ -31,6 +36,7 @@ from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.signals import SignalHandlerOptions
+from rclpy.utilities import remove_ros_args
 
 from fcw_ros.core.errors import FcwError, ParameterError
 from fcw_ros.io.bag import (BRAKE_COMMANDS_TOPIC, DETECTIONS_TOPIC, OUTCOMES_TOPIC,
@@ -40,6 +46,7 @@ __all__ = [
     'BRAKE_COMMANDS_TOPIC',
     'DEFAULT_QOS_DEPTH',
     'DETECTIONS_TOPIC',
+    'NodeInterface',
     'OUTCOMES_TOPIC',
     'SCENARIO_TOPIC',
     'WARNINGS_TOPIC',
@@ -49,6 +56,7 @@ __all__ = [
     'ValidatedNode',
     'finite',
     'float_list',
+    'help_parser',
     'pipeline_qos',
     'run_node',
 ]
@@ -139,6 +147,47 @@ class Param:
             desc.integer_range = [IntegerRange(from_value=int(self.int_range[0]),
                                                to_value=int(self.int_range[1]), step=1)]
         return desc
+
+    @property
+    def type_name(self) -> str:
+        """The ROS parameter type of :attr:`default`: ``double``, ``double[]``, ``string``..."""
+        value = self.default
+        if isinstance(value, (list, tuple)):
+            return f'{_scalar_type(value[0]) if value else "double"}[]'
+        return _scalar_type(value)
+
+    def help_text(self) -> str:
+        """Two or more lines for ``--help``: name, type, default, range; the description."""
+        default = self.default
+        shown = repr(default) if isinstance(default, str) else (
+            '[' + ', '.join(_value_text(v) for v in default) + ']'
+            if isinstance(default, (list, tuple)) else _value_text(default))
+        facts = [self.type_name, f'default {shown}']
+        if self.float_range is not None:
+            facts.append(f'range {self.float_range[0]:g} to {self.float_range[1]:g}')
+        if self.int_range is not None:
+            facts.append(f'range {self.int_range[0]} to {self.int_range[1]}')
+        if self.constraints:
+            facts.append(self.constraints)
+        if self.read_only:
+            facts.append('read-only: set at start-up only')
+        return f'{self.name} ({"; ".join(facts)})\n{self.description}'
+
+
+def _scalar_type(value: Any) -> str:
+    if isinstance(value, bool):
+        return 'bool'
+    if isinstance(value, int):
+        return 'integer'
+    if isinstance(value, float):
+        return 'double'
+    return 'string'
+
+
+def _value_text(value: Any) -> str:
+    if isinstance(value, bool):
+        return 'true' if value else 'false'
+    return repr(value)
 
 
 class ValidatedNode(Node):
@@ -236,6 +285,90 @@ class PendingCases(Generic[T]):
         return len(self._pending)
 
 
+# --------------------------------------------------------------------------- command line
+
+@dataclass(frozen=True)
+class NodeInterface:
+    """What a node executable tells ``--help``: its topics and its parameter table.
+
+    :param name: the node (and executable) name
+    :param summary: one paragraph: what the node does
+    :param subscribes: ``(topic, message type)`` it subscribes to
+    :param publishes: ``(topic, message type)`` it publishes
+    :param params: the :class:`Param` table the node declares (the same object)
+    :param config: a parameter file of the project for this node, e.g. ``config/sensor.yaml``
+    :param outputs: files it writes, if any (free text)
+    :param example: an example ``NAME:=VALUE`` for ``-p``
+    """
+
+    name: str
+    summary: str
+    subscribes: tuple[tuple[str, str], ...]
+    publishes: tuple[tuple[str, str], ...]
+    params: tuple[Param, ...]
+    config: str = 'config/sweep.yaml'
+    outputs: str = ''
+    example: str = ''
+
+
+def _wrapped(text: str, indent: str, width: int) -> list[str]:
+    import textwrap  # noqa: PLC0415
+
+    return textwrap.wrap(text, width=width, initial_indent=indent, subsequent_indent=indent,
+                         break_on_hyphens=False) or [indent]
+
+
+def help_parser(interface: NodeInterface) -> argparse.ArgumentParser:
+    """The argument parser of a node executable: ``-h/--help`` only, the rest is ROS's.
+
+    The help names the node, its topics in and out, every ROS parameter of
+    ``interface.params`` (type, default, range, description) and how to set them.
+
+    :param interface: the node's description
+    """
+    width = 99
+    lines = ['topics:']
+    for label, topics in (('subscribes', interface.subscribes),
+                          ('publishes', interface.publishes)):
+        for i, (topic, msgtype) in enumerate(topics):
+            lines.append(f'  {label if i == 0 else "":<11} {topic} ({msgtype})')
+    if interface.outputs:
+        lines.append('')
+        lines.append('writes:')
+        lines.extend(_wrapped(interface.outputs, '  ', width))
+    lines += ['', 'ROS parameters (defaults shown; an invalid value is refused with the reason):']
+    for spec in interface.params:
+        head, description = spec.help_text().split('\n', 1)
+        lines.extend(_wrapped(head, '  ', width))
+        lines.extend(_wrapped(description, '      ', width))
+    example = interface.example or f'{interface.params[0].name}:=VALUE'
+    lines += [
+        '',
+        'Set parameters after --ros-args, one at a time (-p NAME:=VALUE, YAML syntax) or from',
+        'a parameter file (--params-file FILE, a YAML file with a section per node name):',
+        f'  {interface.name} --ros-args -p {example}',
+        f'  {interface.name} --ros-args --params-file {interface.config}',
+        f'  ros2 run fcw_ros {interface.name} --ros-args --params-file {interface.config} '
+        f'-p {example}',
+        'Other ROS arguments (-r remapping, --log-level, ...) are passed to ROS unchanged.',
+    ]
+    description = '\n'.join(_wrapped(f'fcw_ros node {interface.name!r}: {interface.summary}',
+                                      '', width))
+    return argparse.ArgumentParser(
+        prog=interface.name, usage=f'{interface.name} [-h] [--ros-args ...]',
+        description=description, epilog='\n'.join(lines),
+        formatter_class=argparse.RawDescriptionHelpFormatter)
+
+
+def parse_node_args(interface: NodeInterface, argv: Sequence[str]) -> None:
+    """Check the non-ROS arguments of ``argv`` (program name first).
+
+    :raises SystemExit: 0 after printing ``--help``, 2 on an unknown argument
+    """
+    parser = help_parser(interface)
+    parser.parse_args(remove_ros_args(list(argv))[1:])
+
+
 # --------------------------------------------------------------------------- main
 
 class StopFlag:
@@ -271,15 +404,26 @@ class StopFlag:
 
 
 def run_node(factory: Callable[..., Node], argv: Sequence[str] | None = None, *,
+             interface: NodeInterface | None = None,
              until_done: Callable[[Any], Any] | None = None) -> int:
-    """Thin ``main()`` of a node: init, create, spin until done or SIGINT, clean up.
+    """Thin ``main()`` of a node: arguments, init, create, spin until done or SIGINT, clean up.
 
     :param factory: builds the node (keyword ``context``)
-    :param argv: command line (default ``sys.argv``), may hold ``--ros-args``
+    :param argv: command line, program name first (default ``sys.argv``), may hold
+        ``--ros-args``
+    :param interface: the node's description; its ``--help`` is answered (exit 0) and an
+        argument that is neither ROS's nor ``--help`` is refused (exit 2) before ROS starts
     :param until_done: optional, returns a future; spinning stops when it completes
-    :returns: process exit code (2 for invalid parameters or unreadable input)
+    :returns: process exit code (2 for bad arguments, invalid parameters or unreadable input)
     """
     args = list(sys.argv if argv is None else argv)
+    if not args:
+        args = [interface.name if interface is not None else 'node']
+    if interface is not None:
+        try:
+            parse_node_args(interface, args)
+        except SystemExit as exc:
+            return exc.code if isinstance(exc.code, int) else 2
     context = Context()
     rclpy.init(args=args, context=context, signal_handler_options=SignalHandlerOptions.NO)
     stop = StopFlag()

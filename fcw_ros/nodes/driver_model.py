@@ -19,12 +19,13 @@ from fcw_ros.core.driver import brake_command
 from fcw_ros.core.params import check_decel, check_reaction, DEFAULT_DECEL_MPS2, PAPER_GRID
 from fcw_ros.io.messages import (brake_commands_to_msg, SHARED_SCENARIO_DECODER,
                                  warnings_from_msg)
-from fcw_ros.nodes.common import (BRAKE_COMMANDS_TOPIC, DEFAULT_QOS_DEPTH, float_list, Param,
-                                  PendingCases, pipeline_qos, QOS_DEPTH_DESCRIPTION, run_node,
-                                  SCENARIO_TOPIC, ValidatedNode, WARNINGS_TOPIC)
+from fcw_ros.nodes.common import (BRAKE_COMMANDS_TOPIC, DEFAULT_QOS_DEPTH, float_list,
+                                  NodeInterface, Param, PendingCases, pipeline_qos,
+                                  QOS_DEPTH_DESCRIPTION, run_node, SCENARIO_TOPIC,
+                                  ValidatedNode, WARNINGS_TOPIC)
 from fcw_msgs.msg import BrakeCommands, Scenario, Warnings
 
-__all__ = ['DriverModelNode', 'main']
+__all__ = ['DRIVER_PARAMS', 'DriverModelNode', 'INTERFACE', 'main']
 
 DRIVER_PARAMS = (
     Param('reactions_s', list(PAPER_GRID.reactions_s),
@@ -39,6 +40,17 @@ DRIVER_PARAMS = (
     Param('qos_depth', DEFAULT_QOS_DEPTH, QOS_DEPTH_DESCRIPTION, read_only=True,
           int_range=(1, 1_000_000)),
 )
+
+INTERFACE = NodeInterface(
+    'driver_model',
+    'per warning and reaction time, the brake command of the warned driver (SPEC.md section 4): '
+    'onset t_w + DR and deceleration, or why braking changes nothing (not detected, brake '
+    'after impact, original brake earlier). The scenario gives the original brake time.',
+    subscribes=((WARNINGS_TOPIC, 'fcw_msgs/msg/Warnings'),
+                (SCENARIO_TOPIC, 'fcw_msgs/msg/Scenario')),
+    publishes=((BRAKE_COMMANDS_TOPIC, 'fcw_msgs/msg/BrakeCommands'),),
+    params=DRIVER_PARAMS, config='config/driver.yaml',
+    example='reactions_s:="[0.9]"')
 
 
 class DriverModelNode(ValidatedNode):
@@ -89,7 +101,7 @@ class DriverModelNode(ValidatedNode):
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the driver model node (``ros2 run fcw_ros driver_model [--ros-args ...]``)."""
-    return run_node(DriverModelNode, argv)
+    return run_node(DriverModelNode, argv, interface=INTERFACE)
 
 
 if __name__ == '__main__':

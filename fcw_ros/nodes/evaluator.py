@@ -39,12 +39,13 @@ from fcw_ros.io.bag import BagRecorder, FCW_TOPICS
 from fcw_ros.io.messages import (brake_commands_from_msg, outcomes_to_msg, peek_case_id,
                                  SHARED_SCENARIO_DECODER, warnings_from_msg)
 from fcw_ros.nodes.common import (BRAKE_COMMANDS_TOPIC, DEFAULT_QOS_DEPTH, DETECTIONS_TOPIC,
-                                  finite, OUTCOMES_TOPIC, Param, PendingCases, pipeline_qos,
-                                  QOS_DEPTH_DESCRIPTION, run_node, SCENARIO_TOPIC,
-                                  ValidatedNode, WARNINGS_TOPIC)
+                                  finite, NodeInterface, OUTCOMES_TOPIC, Param, PendingCases,
+                                  pipeline_qos, QOS_DEPTH_DESCRIPTION, run_node,
+                                  SCENARIO_TOPIC, ValidatedNode, WARNINGS_TOPIC)
 from fcw_msgs.msg import BrakeCommands, Detections, Outcomes, Scenario, Warnings
 
-__all__ = ['CaseResult', 'EvaluatorNode', 'evaluate_commands', 'main']
+__all__ = ['CaseResult', 'EVALUATOR_PARAMS', 'EvaluatorNode', 'INTERFACE', 'evaluate_commands',
+           'main']
 
 
 def _path(name: str) -> Callable[[str], str]:
@@ -76,6 +77,20 @@ EVALUATOR_PARAMS = (
     Param('qos_depth', DEFAULT_QOS_DEPTH, QOS_DEPTH_DESCRIPTION, read_only=True,
           int_range=(1, 1_000_000)),
 )
+
+INTERFACE = NodeInterface(
+    'evaluator',
+    'per brake command, the outcome of the counterfactual braking (SPEC.md sections 5 and 6): '
+    'avoided, mitigated with the impact speed, or no effect with the reason; one Outcomes '
+    'message per case. A malformed scenario is answered with valid = false.',
+    subscribes=((SCENARIO_TOPIC, 'fcw_msgs/msg/Scenario'),
+                (WARNINGS_TOPIC, 'fcw_msgs/msg/Warnings'),
+                (BRAKE_COMMANDS_TOPIC, 'fcw_msgs/msg/BrakeCommands'),
+                (DETECTIONS_TOPIC, 'fcw_msgs/msg/Detections, recorded only')),
+    publishes=((OUTCOMES_TOPIC, 'fcw_msgs/msg/Outcomes'),),
+    params=EVALUATOR_PARAMS, example='outcomes_csv:=outcomes.csv',
+    outputs='bag_path: an MCAP bag (rosbag2 layout) of every /fcw topic; outcomes_csv and '
+            'summary_csv: the tables of SPEC.md section 8.')
 
 
 def evaluate_commands(case: Case, commands: Sequence[BrakeCommand]) -> list[Outcome]:
@@ -361,7 +376,7 @@ def main(argv: Sequence[str] | None = None) -> int:
             return node.settled
         return Future()
 
-    return run_node(EvaluatorNode, argv, until_done=until_done)
+    return run_node(EvaluatorNode, argv, interface=INTERFACE, until_done=until_done)
 
 
 if __name__ == '__main__':

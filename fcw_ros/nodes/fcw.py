@@ -17,12 +17,12 @@ from fcw_ros.core.errors import CaseError
 from fcw_ros.core.fcw import warn
 from fcw_ros.core.params import check_trigger, PAPER_GRID
 from fcw_ros.io.messages import detected_from_msg, warnings_to_msg
-from fcw_ros.nodes.common import (DEFAULT_QOS_DEPTH, DETECTIONS_TOPIC, float_list, Param,
-                                  pipeline_qos, QOS_DEPTH_DESCRIPTION, run_node,
-                                  ValidatedNode, WARNINGS_TOPIC)
+from fcw_ros.nodes.common import (DEFAULT_QOS_DEPTH, DETECTIONS_TOPIC, float_list,
+                                  NodeInterface, Param, pipeline_qos, QOS_DEPTH_DESCRIPTION,
+                                  run_node, ValidatedNode, WARNINGS_TOPIC)
 from fcw_msgs.msg import Detections, Warnings
 
-__all__ = ['FcwNode', 'main']
+__all__ = ['FCW_PARAMS', 'FcwNode', 'INTERFACE', 'main']
 
 FCW_PARAMS = (
     Param('triggers_s', list(PAPER_GRID.triggers_s),
@@ -34,6 +34,14 @@ FCW_PARAMS = (
     Param('qos_depth', DEFAULT_QOS_DEPTH, QOS_DEPTH_DESCRIPTION, read_only=True,
           int_range=(1, 1_000_000)),
 )
+
+INTERFACE = NodeInterface(
+    'fcw',
+    'per detection series and trigger TTC, the forward collision warning (SPEC.md section 3): '
+    'its time, or none, and the delay caused by occlusion or the cone.',
+    subscribes=((DETECTIONS_TOPIC, 'fcw_msgs/msg/Detections'),),
+    publishes=((WARNINGS_TOPIC, 'fcw_msgs/msg/Warnings'),),
+    params=FCW_PARAMS, example='triggers_s:="[2.0, 2.6]"')
 
 
 class FcwNode(ValidatedNode):
@@ -68,7 +76,7 @@ class FcwNode(ValidatedNode):
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the fcw node (``ros2 run fcw_ros fcw [--ros-args ...]``)."""
-    return run_node(FcwNode, argv)
+    return run_node(FcwNode, argv, interface=INTERFACE)
 
 
 if __name__ == '__main__':

@@ -19,11 +19,11 @@ from fcw_ros.core.params import (check_fov, DEFAULT_RANGE_M, PAPER_GRID, SensorP
 from fcw_ros.core.sensor import detect_many
 from fcw_ros.io.messages import detections_to_msg, SHARED_SCENARIO_DECODER
 from fcw_ros.nodes.common import (DEFAULT_QOS_DEPTH, DETECTIONS_TOPIC, finite, float_list,
-                                  Param, pipeline_qos, QOS_DEPTH_DESCRIPTION, run_node,
-                                  SCENARIO_TOPIC, ValidatedNode)
+                                  NodeInterface, Param, pipeline_qos, QOS_DEPTH_DESCRIPTION,
+                                  run_node, SCENARIO_TOPIC, ValidatedNode)
 from fcw_msgs.msg import Detections, Scenario
 
-__all__ = ['SensorNode', 'main']
+__all__ = ['INTERFACE', 'SENSOR_PARAMS', 'SensorNode', 'main']
 
 
 def _visibility(value: str) -> str:
@@ -54,6 +54,14 @@ SENSOR_PARAMS = (
     Param('qos_depth', DEFAULT_QOS_DEPTH, QOS_DEPTH_DESCRIPTION, read_only=True,
           int_range=(1, 1_000_000)),
 )
+
+INTERFACE = NodeInterface(
+    'sensor',
+    'per scenario, the detection series of every configured FOV (SPEC.md section 2): whether '
+    'the cyclist is in range, in the cone and in sight at every sample, computed by the core.',
+    subscribes=((SCENARIO_TOPIC, 'fcw_msgs/msg/Scenario'),),
+    publishes=((DETECTIONS_TOPIC, 'fcw_msgs/msg/Detections'),),
+    params=SENSOR_PARAMS, config='config/sensor.yaml', example='range_m:=80.0')
 
 
 class SensorNode(ValidatedNode):
@@ -97,7 +105,7 @@ class SensorNode(ValidatedNode):
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the sensor node (``ros2 run fcw_ros sensor [--ros-args ...]``)."""
-    return run_node(SensorNode, argv)
+    return run_node(SensorNode, argv, interface=INTERFACE)
 
 
 if __name__ == '__main__':
