@@ -17,11 +17,11 @@ MSGS_STAMP := $(VENV)/.stamp-fcw_msgs
 PKG_STAMP := $(VENV)/.stamp-fcw_ros
 MSG_SOURCES := $(wildcard msg_defs/msg/*.msg) msg_defs/CMakeLists.txt msg_defs/package.xml
 PKG_SOURCES := setup.py setup.cfg package.xml resource/fcw_ros $(wildcard config/*.yaml) \
-	$(wildcard bags/*)
+	$(wildcard bags/*.mcap) $(wildcard bags/pose_sample/*)
 ARGS ?=
 PYTEST_ARGS ?=
 
-.PHONY: all setup sweep test msgs colcon bench lock clean distclean
+.PHONY: all setup sweep test msgs colcon bench bags bags-check lock clean distclean
 
 all: setup
 
@@ -66,6 +66,13 @@ test: setup
 bench: setup
 	$(PY) bench/bench_core.py --population paper
 	$(PY) bench/bench_graph.py
+
+# The sample bags of bags/ (synthetic data), regenerated deterministically, or checked.
+bags: setup
+	$(PY) -m fcw_ros.io.sample_bags --out bags/
+
+bags-check: setup
+	$(PY) -m fcw_ros.io.sample_bags --out bags/ --check
 
 # The ROS-native path, checked with colcon from PyPI inside the venv.
 colcon: setup

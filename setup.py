@@ -16,6 +16,7 @@ setup(
         ('share/' + package_name, ['package.xml']),
         ('share/' + package_name + '/config', glob('config/*.yaml')),
         ('share/' + package_name + '/bags', glob('bags/*.mcap') + glob('bags/*.jsonl')),
+        ('share/' + package_name + '/bags/pose_sample', glob('bags/pose_sample/*')),
         ('share/' + package_name + '/msg', glob('msg_defs/msg/*.msg')),
     ],
     install_requires=['setuptools'],
