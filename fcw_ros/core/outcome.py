@@ -17,7 +17,7 @@ from fcw_ros.core.geometry import boxes_intersect, circumradius, CONTACT_TOL_M
 from fcw_ros.core.kinematics import braking_steps, CarPath, CyclistMotion
 
 __all__ = ['AVOIDED', 'MITIGATED', 'NO_EFFECT', 'NO_SPEED_REDUCTION', 'OUTCOMES', 'CaseKinematics',
-           'Outcome', 'evaluate_brake', 'no_effect']
+           'Outcome', 'evaluate_brake', 'evaluate_brakes', 'no_effect']
 
 AVOIDED = 'avoided'
 MITIGATED = 'mitigated'
@@ -121,6 +121,13 @@ class CaseKinematics:
         return results
 
 
+def _check_applying(brake: BrakeCommand) -> None:
+    if brake.brake_time_s is None:
+        raise ParameterError('brake_time_s', 'a brake command that applies needs an onset')
+    if not brake.decel_mps2 > 0.0:
+        raise ParameterError('decel_mps2', f'must be > 0, got {brake.decel_mps2}')
+
+
 def evaluate_brake(case: Case, brake: BrakeCommand) -> Outcome:
     """The outcome of one brake command (SPEC.md section 6).
 
@@ -131,8 +138,42 @@ def evaluate_brake(case: Case, brake: BrakeCommand) -> Outcome:
     v_orig = float(case.car.track.speed[-1])
     if not brake.applies:
         return no_effect(brake.reason, v_orig)
-    if brake.brake_time_s is None:
-        raise ParameterError('brake_time_s', 'a brake command that applies needs an onset')
-    if not brake.decel_mps2 > 0.0:
-        raise ParameterError('decel_mps2', f'must be > 0, got {brake.decel_mps2}')
+    _check_applying(brake)
     return CaseKinematics.of(case).braking_outcomes([brake.brake_time_s], brake.decel_mps2)[0]
+
+
+def evaluate_brakes(case: Case, brakes: Sequence[BrakeCommand], *,
+                    kinematics: CaseKinematics | None = None) -> list[Outcome]:
+    """The outcome of each of several brake commands of one case, in order.
+
+    Equal, outcome for outcome, to ``[evaluate_brake(case, b) for b in brakes]``, but the
+    shared kinematics of the case are built once and the counterfactual is computed once per
+    distinct (deceleration, onset), all onsets of a deceleration in one pass.
+
+    :param case: the case
+    :param brakes: brake commands, e.g. one per reaction time and warning
+    :param kinematics: ``CaseKinematics.of(case)`` if the caller has it already
+    :raises ParameterError: on a command that applies but has no onset or a bad deceleration,
+        or kinematics of another case
+    """
+    if kinematics is not None and kinematics.case is not case:
+        raise ParameterError('kinematics', f'built for case {kinematics.case.case_id!r}, not '
+                             f'for {case.case_id!r}')
+    v_orig = float(case.car.track.speed[-1])
+    outcomes: list[Outcome | None] = [None] * len(brakes)
+    by_decel: dict[float, dict[float, list[int]]] = {}
+    for i, brake in enumerate(brakes):
+        if not brake.applies:
+            outcomes[i] = no_effect(brake.reason, v_orig)
+            continue
+        _check_applying(brake)
+        by_decel.setdefault(brake.decel_mps2, {}).setdefault(
+            brake.brake_time_s, []).append(i)  # type: ignore[arg-type]
+    if by_decel:
+        shared = kinematics if kinematics is not None else CaseKinematics.of(case)
+        for decel, by_onset in by_decel.items():
+            onsets = sorted(by_onset)
+            for onset, outcome in zip(onsets, shared.braking_outcomes(onsets, decel)):
+                for i in by_onset[onset]:
+                    outcomes[i] = outcome
+    return outcomes  # type: ignore[return-value]
