@@ -508,3 +508,44 @@ def format_table1(rows: Sequence[SummaryRow], *, reference_fov_deg: float = 50.0
                   'avoided % / mitigated % per trigger', '']
         lines += _render(['trigger s', *(name(g) for g in groups)], body)
     return '\n'.join(lines) + '\n'
+
+
+# -- warning-time criteria (e.g. the Euro NCAP FCW criterion: a warning at TTC >= 1.7 s) --
+__all__ += ['warning_criterion_counts', 'warning_meets_ttc']
+
+
+def warning_meets_ttc(warning_time_s: float | None, ttc_s: float, *,
+                      tolerance_s: float | None = None) -> bool:
+    """Whether a warning comes at a time to collision of at least ``ttc_s``.
+
+    Times are those of outcomes.csv (``warning_time_s``, the original impact at t = 0), so
+    the warning meets the criterion when ``warning_time_s <= -ttc_s + tolerance_s``. The
+    tolerance (default dt/2) makes the grid sample nearest to ``-ttc_s`` count, whatever its
+    float noise; no warning (None) never meets it.
+
+    :param warning_time_s: the warning time (s), None if no warning was issued
+    :param ttc_s: the criterion's TTC (s), e.g. 1.7
+    :param tolerance_s: accepted lateness (s); None for half the time step ``DT``
+    """
+    if warning_time_s is None:
+        return False
+    if tolerance_s is None:
+        from fcw_ros.core.case import DT  # noqa: PLC0415
+        tolerance_s = 0.5 * DT
+    return float(warning_time_s) <= -float(ttc_s) + tolerance_s
+
+
+def warning_criterion_counts(warning_times_s: Iterable[float | None], ttc_s: float, *,
+                             tolerance_s: float | None = None) -> tuple[int, int]:
+    """How many of the given warnings come at TTC >= ``ttc_s`` (see
+    :func:`warning_meets_ttc`), and how many were given: ``(met, total)``.
+
+    :param warning_times_s: one warning time per run (s), None for a run without warning
+    :param ttc_s: the criterion's TTC (s)
+    :param tolerance_s: accepted lateness (s); None for half the time step
+    """
+    met = total = 0
+    for value in warning_times_s:
+        total += 1
+        met += warning_meets_ttc(value, ttc_s, tolerance_s=tolerance_s)
+    return met, total

@@ -122,8 +122,12 @@ def fcw_criterion_table(cases: Sequence[Case], fovs_deg: Sequence[float] = (30.0
                         *, criterion_ttc_s: float = 1.7) -> str:
     """Share of runs whose FCW warns at TTC >= ``criterion_ttc_s`` (the Euro NCAP FCW
     criterion), per test and FOV, with the core's sensor (range 50 m) and FCW model.
+
+    The criterion is :func:`fcw_ros.core.results.warning_criterion_counts`, the one the
+    report applies to a sweep's outcomes.csv.
     """
     from fcw_ros.core.fcw import warn
+    from fcw_ros.core.results import warning_criterion_counts
     from fcw_ros.core.sensor import detect_many
 
     groups: dict[str, list[Case]] = {}
@@ -137,12 +141,11 @@ def fcw_criterion_table(cases: Sequence[Case], fovs_deg: Sequence[float] = (30.0
     head = ('| test | runs | ' + ' | '.join(f'FOV {f:g} deg' for f in fovs_deg) + ' |')
     lines = [head, '| --- | ---: |' + ' ---: |' * len(fovs_deg)]
     for test, members in groups.items():
-        passed = [0] * len(fovs_deg)
+        times: list[list[float | None]] = [[] for _ in fovs_deg]
         for case in members:
             for i, det in enumerate(detect_many(case, fovs_deg)):
-                warning = warn(case.t, det.detected, criterion_ttc_s)
-                if warning.issued and warning.delay_s is not None and warning.delay_s <= 1e-9:
-                    passed[i] += 1
+                times[i].append(warn(case.t, det.detected, criterion_ttc_s).warning_time_s)
+        passed = [warning_criterion_counts(column, criterion_ttc_s)[0] for column in times]
         cells = ' | '.join(f'{100.0 * p / len(members):.0f} %' for p in passed)
         lines.append(f'| {test} | {len(members)} | {cells} |')
     return '\n'.join(lines)

@@ -23,6 +23,7 @@ import numpy as np
 
 from fcw_ros.core.evaluate import OutcomeRecord
 from fcw_ros.report import style
+from fcw_ros.report.euro_ncap import EuroNcapRuns
 from fcw_ros.report.tables import (
     GROUP_NAMES,
     GROUP_ORDER,
@@ -36,6 +37,9 @@ SCATTER_SIZE = (800, 560)
 HEATMAP_PANEL_WIDTH = 250
 HEATMAP_HEIGHT = 330
 SPEED_WIDTH = 800
+CRITERION_SIZE = (800, 400)
+#: Marker area (pt^2) of the scatter points of the narrowest and of the widest FOV.
+SCATTER_MARKER_AREA = (130.0, 55.0)
 MPS_TO_KMH = 3.6
 
 
@@ -59,6 +63,11 @@ def heatmap_size(n_reactions: int, dpi: int = style.REPORT_DPI) -> tuple[int, in
 def speed_reduction_size(n_groups: int, dpi: int = style.REPORT_DPI) -> tuple[int, int]:
     """Pixel size of the impact-speed reduction figure with ``n_groups`` rows."""
     return _scaled(SPEED_WIDTH, 150 + 55 * max(1, n_groups), dpi)
+
+
+def criterion_size(dpi: int = style.REPORT_DPI) -> tuple[int, int]:
+    """Pixel size of the Euro NCAP FCW-criterion figure."""
+    return _scaled(*CRITERION_SIZE, dpi)
 
 
 FOOTER_PX = 16
@@ -90,13 +99,26 @@ def scatter_figure(table: SummaryTable, group: str, path: Path, *, dpi: int = st
         return style.save_png(fig, path, dpi)
 
 
+def scatter_marker_area(fov_index: int, n_fovs: int) -> float:
+    """Marker area (pt^2) of the points of one FOV: the widest FOV gets the smallest marker,
+    so points of several FOVs at the same rates show as concentric rings, none hidden."""
+    if n_fovs <= 1:
+        return SCATTER_MARKER_AREA[0]
+    big, small = SCATTER_MARKER_AREA
+    return big - (big - small) * fov_index / (n_fovs - 1)
+
+
 def draw_scatter(table: SummaryTable, group: str, *, dpi: int = style.REPORT_DPI,
                  source: str | None = None, show_paper: bool = True) -> Figure:
     """Mitigation rate against avoidance rate for every combination of one group.
 
     Colour = FOV, marker = trigger TTC, fill shade = reaction time (darker = faster); the
-    points of one FOV and trigger are joined in reaction order.  The paper's published points
-    for this group are drawn as black stars when the grid holds their combination.
+    points of one FOV and trigger are joined in reaction order. Marker size shrinks with the
+    FOV (:func:`scatter_marker_area`), so points of different FOVs that coincide stay visible
+    as concentric rings.  The paper's published points for this group are drawn as stars (in
+    the reaction-time shade of grey) when the grid holds their combination, named in the
+    legend and joined by a dotted line to this run's point of the same combination; no
+    label is written over the data.
 
     :param table: the sweep's summary
     :param group: 'ALL' or a scenario code
@@ -104,13 +126,14 @@ def draw_scatter(table: SummaryTable, group: str, *, dpi: int = style.REPORT_DPI
     :param source: data source label written in the figure's footer
     :param show_paper: draw the paper's points
     """
-    rows = table.of_group(group)
     n_reactions = len(table.reactions)
+    n_fovs = len(table.fovs)
     with style.style():
         fig = style.new_figure(*scatter_size(dpi), dpi)
         ax = fig.add_subplot()
         max_mitigated = 0.0
         for i, fov in enumerate(table.fovs):
+            area = scatter_marker_area(i, n_fovs)
             for j, trigger in enumerate(table.triggers):
                 line = [table.get(group, (fov, trigger, r)) for r in table.reactions]
                 pts = [(e.avoided_rate * 100, e.mitigated_rate * 100, k)
@@ -120,60 +143,70 @@ def draw_scatter(table: SummaryTable, group: str, *, dpi: int = style.REPORT_DPI
                 ax.plot([p[0] for p in pts], [p[1] for p in pts], color=style.fov_colour(i),
                         alpha=0.35, linewidth=1.0, zorder=2)
                 max_mitigated = max([max_mitigated] + [p[1] for p in pts])
-                ax.scatter([p[0] for p in pts], [p[1] for p in pts], s=70,
+                ax.scatter([p[0] for p in pts], [p[1] for p in pts], s=area,
                            marker=style.trigger_marker(j),
                            facecolor=[style.point_fill(i, p[2], n_reactions) for p in pts],
-                           edgecolor=style.fov_colour(i), linewidth=1.3, zorder=3)
-        paper_points: list[tuple[float, float, str]] = []
-        if show_paper:
-            if group == 'ALL':
-                for combo, (avoided, mitigated) in PAPER_ALL_POINTS.items():
-                    if table.get(group, combo) is not None:
-                        paper_points.append((avoided, mitigated, _combo_text(combo)))
-            elif group in PAPER_BEST and table.get(group, PAPER_BEST_COMBINATION) is not None:
-                avoided, mitigated = PAPER_BEST[group]
-                paper_points.append((avoided, mitigated, _combo_text(PAPER_BEST_COMBINATION)))
-        for n, (x, y, text) in enumerate(paper_points):
+                           edgecolor=style.fov_colour(i), linewidth=1.3, zorder=3 + 0.01 * i)
+        paper = _paper_points(table, group) if show_paper else []
+        for combo, (x, y) in paper:
             max_mitigated = max(max_mitigated, y)
-            ax.scatter([x], [y], s=150, marker='*', color=style.PAPER_COLOUR, zorder=4)
-            ax.annotate(f'paper: {text}', (x, y), xytext=(-10, 14 + 13 * n),
-                        textcoords='offset points', ha='right', fontsize=7.5,
-                        color=style.PAPER_COLOUR, zorder=5,
-                        bbox={'boxstyle': 'square,pad=0.1', 'facecolor': 'white',
-                              'edgecolor': 'none', 'alpha': 0.8},
-                        arrowprops={'arrowstyle': '-', 'color': '#555555', 'linewidth': 0.6})
+            ours = table.get(group, combo)
+            if ours is not None:
+                ax.plot([x, 100 * ours.avoided_rate], [y, 100 * ours.mitigated_rate],
+                        color=style.PAPER_COLOUR, linestyle=':', linewidth=1.0, zorder=2.4)
+            ax.scatter([x], [y], s=190, marker='*', color=_paper_fill(table, combo),
+                       edgecolor=style.PAPER_COLOUR, linewidth=0.8, zorder=2.5)
         y_top = max(10.0, 10.0 * math.ceil(max_mitigated * 1.15 / 10.0))
         for no_effect in (80, 60, 40, 20):
             affected = 100 - no_effect
             ax.plot([0, affected], [affected, 0], color='#BBBBBB', linewidth=0.7,
                     linestyle=':', zorder=1)
+            # labels sit under the points (zorder 1.5 < 2): they never hide data
             if affected <= y_top:
-                ax.text(1, affected - 1.5, f'no effect {no_effect} %', fontsize=7,
-                        color='#888888', va='top')
+                ax.text(1, affected - 1.5 * y_top / 50, f'no effect {no_effect} %',
+                        fontsize=7, color='#888888', va='top', zorder=1.5)
             else:
-                ax.text(affected - y_top + 1, y_top - 1.5, f'no effect {no_effect} %',
-                        fontsize=7, color='#888888', va='top')
+                ax.text(affected - y_top + 1, y_top - 1.5 * y_top / 50,
+                        f'no effect {no_effect} %', fontsize=7, color='#888888', va='top',
+                        zorder=1.5)
         ax.set_xlim(0, 100)
         ax.set_ylim(0, y_top)
         ax.set_xlabel('avoidance rate (% of cases, weighted)')
         ax.set_ylabel('mitigation rate (% of cases, weighted)')
-        ax.set_title(f'Mitigation vs avoidance per parameter combination: '
-                     f'{_group_title(table, group)}')
-        _scatter_legends(fig, ax, table, with_paper=bool(paper_points))
+        ax.set_title(f'Mitigation vs avoidance: {_group_title(table, group)}')
+        _scatter_legends(fig, ax, table, paper=[combo for combo, _ in paper])
         _footer(fig, source)
     return fig
 
 
-def _combo_text(combo: Sequence[float]) -> str:
-    return (f'FOV {style.fmt_value(combo[0])}\N{DEGREE SIGN}, {style.fmt_value(combo[1])} s, '
-            f'DR {style.fmt_value(combo[2])} s')
+def _paper_points(table: SummaryTable, group: str
+                  ) -> list[tuple[tuple[float, float, float], tuple[float, float]]]:
+    """The paper's published (avoided %, mitigated %) for ``group`` at the combinations the
+    run's grid holds."""
+    if group == 'ALL':
+        candidates = list(PAPER_ALL_POINTS.items())
+    elif group in PAPER_BEST:
+        candidates = [(PAPER_BEST_COMBINATION, PAPER_BEST[group])]
+    else:
+        candidates = []
+    return [(combo, point) for combo, point in candidates if table.get(group, combo) is not None]
 
 
-def _scatter_legends(fig: Figure, ax: Axes, table: SummaryTable, *, with_paper: bool) -> None:
+def _paper_fill(table: SummaryTable, combo: Sequence[float]) -> str:
+    """Fill of a paper star: black, lightened like our points by its reaction time."""
+    index = min(range(len(table.reactions)), key=lambda k: abs(table.reactions[k] - combo[2]))
+    return style.lighten(style.PAPER_COLOUR,
+                         style.reaction_lightening(index, len(table.reactions)))
+
+
+def _scatter_legends(fig: Figure, ax: Axes, table: SummaryTable, *,
+                     paper: Sequence[Sequence[float]] = ()) -> None:
     n_reactions = len(table.reactions)
-    handles: list[Artist] = [Patch(color='none', label='FOV (colour)')]
-    handles += [Patch(facecolor=style.fov_colour(i), edgecolor=style.fov_colour(i),
-                      label=f'{style.fmt_value(f)}\N{DEGREE SIGN}')
+    handles: list[Artist] = [Patch(color='none', label='FOV (colour, size)')]
+    handles += [Line2D([], [], linestyle='none', marker='o', markerfacecolor=style.fov_colour(i),
+                       markeredgecolor=style.fov_colour(i),
+                       markersize=math.sqrt(scatter_marker_area(i, len(table.fovs))),
+                       label=f'{style.fmt_value(f)}\N{DEGREE SIGN}')
                 for i, f in enumerate(table.fovs)]
     handles.append(Patch(color='none', label='FCW trigger (marker)'))
     handles += [Line2D([], [], linestyle='none', marker=style.trigger_marker(j),
@@ -185,9 +218,17 @@ def _scatter_legends(fig: Figure, ax: Axes, table: SummaryTable, *, with_paper: 
                                               style.reaction_lightening(k, n_reactions)),
                       edgecolor='#444444', label=f'{style.fmt_value(r)} s')
                 for k, r in enumerate(table.reactions)]
-    if with_paper:
-        handles.append(Line2D([], [], linestyle='none', marker='*', color=style.PAPER_COLOUR,
-                              markersize=10, label="paper's result"))
+    if paper:
+        handles.append(Patch(color='none', label="paper's result (star)"))
+        handles += [Line2D([], [], linestyle='none', marker='*',
+                           markerfacecolor=_paper_fill(table, combo),
+                           markeredgecolor=style.PAPER_COLOUR, markersize=11,
+                           label=f'{style.fmt_value(combo[0])}\N{DEGREE SIGN} / '
+                                 f'{style.fmt_value(combo[1])} s / '
+                                 f'{style.fmt_value(combo[2])} s')
+                    for combo in paper]
+        handles.append(Line2D([], [], color=style.PAPER_COLOUR, linestyle=':', linewidth=1.0,
+                              label='to this run, same\ncombination'))
     ax.legend(handles=handles, loc='upper left', bbox_to_anchor=(1.01, 1.0),
               frameon=False, handlelength=1.4, borderaxespad=0.0)
 
@@ -336,5 +377,67 @@ def draw_speed_reduction(outcomes: Sequence[OutcomeRecord], *, dpi: int = style.
         ax.set_title('Impact-speed reduction of mitigated cases, all parameter combinations '
                      'pooled\n(box: weighted quartiles, whiskers: 5th-95th percentile, '
                      'diamond: mean)', fontsize=9.5)
+        _footer(fig, source)
+    return fig
+
+
+def criterion_figure(runs: EuroNcapRuns, path: Path, *, dpi: int = style.REPORT_DPI,
+                     source: str | None = None) -> Path:
+    """Write :func:`draw_criterion` to ``path`` (PNG of :func:`criterion_size`)."""
+    with style.style():
+        fig = draw_criterion(runs, dpi=dpi, source=source)
+        return style.save_png(fig, path, dpi)
+
+
+def criterion_bar_x(n_fovs: int, test_index: int, fov_index: int) -> float:
+    """Centre (data x) of the bar of one test and FOV in :func:`draw_criterion`."""
+    width = 0.8 / max(1, n_fovs)
+    return test_index - 0.4 + width * (fov_index + 0.5)
+
+
+def draw_criterion(runs: EuroNcapRuns, *, dpi: int = style.REPORT_DPI,
+                   source: str | None = None) -> Figure:
+    """Share of the Euro NCAP runs whose warning comes at TTC >= the criterion, one group
+    of bars per test, one bar per FOV (the FOV colours of the scatter plots).
+
+    Bar ``(test i, FOV j)`` is centred at data x :func:`criterion_bar_x` and reaches the
+    share in % of ``fig.axes[0]``; its label gives the share and the number of runs.
+
+    :param runs: the Euro NCAP runs of the sweep (:func:`~fcw_ros.report.euro_ncap.
+        euro_ncap_runs`)
+    """
+    n_fovs = len(runs.fovs)
+    width = 0.8 / max(1, n_fovs)
+    with style.style():
+        fig = style.new_figure(*criterion_size(dpi), dpi)
+        ax = fig.add_subplot()
+        for j, fov in enumerate(runs.fovs):
+            xs, heights = [], []
+            for i, test in enumerate(runs.tests):
+                share = runs.share(test, fov)
+                if share is None:
+                    continue
+                xs.append(criterion_bar_x(n_fovs, i, j))
+                heights.append(100.0 * share)
+            ax.bar(xs, heights, width=width * 0.92, color=style.fov_colour(j),
+                   label=f'FOV {style.fmt_value(fov)}\N{DEGREE SIGN}', zorder=3)
+            for x, h in zip(xs, heights):
+                ax.text(x, h + 1.5, f'{h:.0f}', ha='center', va='bottom', fontsize=7.5,
+                        color='#333333', zorder=4)
+        ax.set_xticks(range(len(runs.tests)),
+                      [f'{t}\n({runs.n_runs[t]} runs)' for t in runs.tests])
+        ax.set_xlim(-0.6, len(runs.tests) - 0.4)
+        ax.set_ylim(0.0, 112.0)
+        ax.set_yticks(range(0, 101, 20))
+        ax.grid(axis='x', visible=False)
+        ax.set_ylabel(f'runs warned at TTC \N{GREATER-THAN OR EQUAL TO} '
+                      f'{style.fmt_value(runs.criterion_ttc_s)} s (%)')
+        trigger = f'{style.fmt_value(runs.trigger_ttc_s)} s'
+        fig.suptitle('Euro NCAP test geometry (SYNTHETIC runs, not a Euro NCAP rating)\n'
+                     f'runs warned at TTC \N{GREATER-THAN OR EQUAL TO} '
+                     f'{style.fmt_value(runs.criterion_ttc_s)} s per test and sensor FOV, '
+                     f'FCW trigger {trigger}', fontsize=10.5)
+        ax.legend(loc='lower center', bbox_to_anchor=(0.5, 1.0), ncols=max(1, n_fovs),
+                  frameon=False, borderaxespad=0.3)
         _footer(fig, source)
     return fig

@@ -18,9 +18,11 @@ from pathlib import Path
 import sys
 
 import fcw_ros
+from fcw_ros.core.case import DT
 from fcw_ros.core.errors import FcwError, FormatError
 from fcw_ros.core.evaluate import OutcomeRecord
 from fcw_ros.core.results import read_outcomes_csv, read_summary_csv, SummaryRow
+from fcw_ros.report import euro_ncap as encap
 from fcw_ros.report import figures, style
 from fcw_ros.report.document import (
     BulletList,
@@ -119,13 +121,18 @@ def parameter_effects(table: SummaryTable, group: str) -> dict[str, float | None
 
 def build_document(table: SummaryTable, outcomes: Sequence[OutcomeRecord] | None,
                    run: RunInfo, figure_paths: dict[str, Path], *,
-                   label: str | None, synthetic: bool) -> tuple[Document, list[str]]:
+                   label: str | None, synthetic: bool,
+                   euro_ncap: encap.EuroNcapRuns | None = None) -> tuple[Document, list[str]]:
     """The report's content (independent of its Markdown or HTML form).
 
     :param label: the data source label (None if unknown)
     :param synthetic: whether the cases are synthetic (adds a warning box)
+    :param euro_ncap: the Euro NCAP runs of outcomes.csv (adds their section); None to
+        find them in ``outcomes``
     """
     warnings: list[str] = []
+    if euro_ncap is None and outcomes is not None:
+        euro_ncap = encap.euro_ncap_runs(outcomes)
     doc = Document('FCW effectiveness for car-to-cyclist crashes: sweep report')
     all_n = table.n_cases('ALL') if 'ALL' in table.groups else sum(
         table.n_cases(g) for g in table.scenarios)
@@ -154,6 +161,10 @@ def build_document(table: SummaryTable, outcomes: Sequence[OutcomeRecord] | None
             value = run.grid[key]
             text = f'{value:.4g}' if isinstance(value, float) else str(value)
             facts.append(f'{key}: {text}{unit}')
+    if euro_ncap is not None:
+        facts.append(f'recognised data set: SYNTHETIC Euro NCAP car-to-bicyclist test geometry '
+                     f'({euro_ncap.n_euro_ncap} of {euro_ncap.n_cases} cases have its '
+                     'SYN-ENCAP-<test>-... ids; see the Euro NCAP section)')
     if run.cases_file:
         facts.append(f'case file: {run.cases_file}')
     if run.n_rejected:
@@ -218,13 +229,27 @@ def build_document(table: SummaryTable, outcomes: Sequence[OutcomeRecord] | None
                         _paper_pct(PAPER_SCENARIO_MIX.get(s))] for s, (n, share) in mix.items()],
                       left=(0,)))
 
+    # -- Euro NCAP test geometry -----------------------------------------------------------
+    if euro_ncap is not None:
+        warnings += _euro_ncap_section(doc, euro_ncap, figure_paths)
+    elif encap.names_euro_ncap(label):
+        doc.add(Heading(1, 'Euro NCAP test geometry'))
+        doc.add(Para('The data source names the Euro NCAP set, but no case id of '
+                     'outcomes.csv has the form SYN-ENCAP-<test>-<impact %>-<car km/h> '
+                     '(or outcomes.csv is missing): the FCW criterion per test cannot be '
+                     'shown.', 'note'))
+        warnings.append('Euro NCAP source without Euro NCAP case ids')
+
     # -- figure 5 --------------------------------------------------------------------------
     doc.add(Heading(1, 'All cases: mitigation against avoidance (paper Figure 5)'))
     if 'scatter_ALL' in figure_paths:
         doc.add(Image(figure_paths['scatter_ALL'], 'mitigation vs avoidance, all cases',
-                      'Each point is one parameter combination. Colour: FOV; marker: FCW '
-                      'trigger TTC; fill: reaction time (darker = faster). The no-effect rate '
-                      'is 100 % minus avoided minus mitigated (dotted lines).'))
+                      'Each point is one parameter combination. Colour: FOV (marker size '
+                      'shrinks as the FOV widens, so coinciding points show as concentric '
+                      'rings); marker: FCW trigger TTC; fill: reaction time (darker = '
+                      'faster). The no-effect rate is 100 % minus avoided minus mitigated '
+                      '(grey dotted lines). Stars: the paper\'s published results, joined by '
+                      'a black dotted line to this run\'s point of the same combination.'))
     rows = []
     for combo, (p_avoided, p_mitigated) in PAPER_ALL_POINTS.items():
         entry = table.get('ALL', combo)
@@ -369,6 +394,69 @@ def build_document(table: SummaryTable, outcomes: Sequence[OutcomeRecord] | None
     return doc, warnings
 
 
+def _euro_ncap_section(doc: Document, runs: encap.EuroNcapRuns,
+                       figure_paths: dict[str, Path]) -> list[str]:
+    """The FCW criterion and the outcome rates per Euro NCAP test; returns warnings."""
+    warnings: list[str] = []
+    criterion = style.fmt_value(runs.criterion_ttc_s)
+    trigger = style.fmt_value(runs.trigger_ttc_s)
+    doc.add(Heading(1, f'Euro NCAP test geometry: FCW criterion (warning at TTC >= '
+                       f'{criterion} s) and outcomes per test'))
+    doc.add(Para('SYNTHETIC TEST GEOMETRY, NOT A EURO NCAP RATING: these runs were generated '
+                 f'after the car-to-bicyclist scenarios of {encap.PROTOCOL} (speeds, impact '
+                 'positions, obstruction, bicycle target). They are not Euro NCAP test '
+                 'results and give no Euro NCAP score: sensor, warning and driver are the '
+                 'models of this tool with the parameters of this run, not a tested '
+                 'vehicle.', 'note'))
+    others = runs.n_cases - runs.n_euro_ncap
+    doc.add(Para(f'{runs.n_euro_ncap} of the {runs.n_cases} cases of outcomes.csv are Euro '
+                 'NCAP runs, recognised by their case ids (SYN-ENCAP-<test>-<impact %>-<car '
+                 'km/h>, as written by generate --population euro_ncap)'
+                 + (f'; the other {others} cases are left out of this section.' if others
+                    else '.')))
+    if runs.trigger_below_criterion:
+        chosen = (f'no FCW trigger of this run is at or above {criterion} s, so no warning '
+                  f'can come at TTC >= {criterion} s; rows of the largest trigger, {trigger} s')
+        warnings.append(f'no FCW trigger >= {criterion} s: the Euro NCAP criterion cannot be met')
+    elif len(runs.triggers) > 1 or runs.trigger_ttc_s != runs.criterion_ttc_s:
+        chosen = (f'rows of FCW trigger {trigger} s, the smallest trigger of this run at or '
+                  f'above {criterion} s (triggers of the run: '
+                  + ', '.join(style.fmt_value(t) for t in runs.triggers) + ' s)')
+    else:
+        chosen = f'rows of FCW trigger {trigger} s'
+    doc.add(Para(f'The protocol\'s FCW criterion is a warning at a time to collision (TTC) of '
+                 f'{criterion} s or more. A run meets it when its warning_time_s in '
+                 f'outcomes.csv is at most -{criterion} s (within dt/2 = {0.5 * DT:g} s; a run '
+                 f'without warning does not meet it). Used: {chosen}. The warning does not '
+                 'depend on the reaction time, so each run counts once per FOV; shares are of '
+                 'runs (unweighted). The runs of the protocol\'s FCW speed range are '
+                 'CBLA-FCW; the criterion is applied to every test here to compare the '
+                 'sensor geometries.'))
+    if 'fcw_criterion' in figure_paths:
+        doc.add(Image(figure_paths['fcw_criterion'], 'Euro NCAP FCW criterion per test',
+                      f'Share of runs warned at TTC >= {criterion} s, per test (number of '
+                      'runs below its name) and sensor FOV (colours of the scatter plots).'))
+    doc.add(Table(['test', 'what it is', 'runs']
+                  + [f'FOV {style.fmt_value(f)} deg: met / runs (%)' for f in runs.fovs],
+                  encap.criterion_rows(runs),
+                  caption=f'Runs warned at TTC >= {criterion} s (FCW trigger {trigger} s)',
+                  left=(0, 1)))
+    doc.add(Table(['test', 'FOV (deg)']
+                  + [f'DR {style.fmt_value(r)} s' for r in runs.reactions],
+                  encap.outcome_rows(runs),
+                  caption=f'Outcome per test at FCW trigger {trigger} s: avoided / mitigated / '
+                          'no effect, % of runs',
+                  left=(0,)))
+    if runs.inconsistent:
+        first = runs.inconsistent[0]
+        doc.add(Para(f'outcomes.csv gives different warning times for one run and FOV at '
+                     f'different reaction times in {len(runs.inconsistent)} place(s) (first: '
+                     f'{first[0]}, FOV {style.fmt_value(first[1])}); the first row was counted.',
+                     'note'))
+        warnings.append('Euro NCAP warning times differ between reaction times')
+    return warnings
+
+
 def data_source(run: RunInfo, source: str | None = None) -> tuple[str | None, bool]:
     """The data source label (``source`` overrides run.json) and whether it is synthetic
     (run.json ``synthetic``, or 'synthetic' in either label)."""
@@ -379,10 +467,15 @@ def data_source(run: RunInfo, source: str | None = None) -> tuple[str | None, bo
 
 def write_figures(table: SummaryTable, outcomes: Sequence[OutcomeRecord] | None,
                   figures_dir: Path, *, dpi: int = style.REPORT_DPI,
-                  source: str | None = None) -> dict[str, Path]:
+                  source: str | None = None,
+                  euro_ncap: encap.EuroNcapRuns | None = None) -> dict[str, Path]:
     """Write every figure of the report; returns name -> path (names ``scatter_<group>``,
-    ``heatmap_<group>``, ``speed_reduction``)."""
+    ``heatmap_<group>``, ``speed_reduction``, and ``fcw_criterion`` when ``euro_ncap``
+    is given)."""
     out: dict[str, Path] = {}
+    if euro_ncap is not None:
+        out['fcw_criterion'] = figures.criterion_figure(
+            euro_ncap, figures_dir / 'fcw_criterion_euro_ncap.png', dpi=dpi, source=source)
     for group in table.groups:
         out[f'scatter_{group}'] = figures.scatter_figure(
             table, group, figures_dir / f'scatter_{group}.png', dpi=dpi, source=source)
@@ -422,9 +515,13 @@ def write_report(out_dir: Path | str, *, source: str | None = None,
     if synthetic:
         footer = 'synthetic data' if label is None else (
             label if 'synthetic' in label.lower() else f'{label} (synthetic)')
-    figure_paths = write_figures(table, outcomes, out_dir / FIGURES_DIR, dpi=dpi, source=footer)
+    runs = encap.euro_ncap_runs(outcomes) if outcomes is not None else None
+    if runs is not None and not encap.names_euro_ncap(footer):
+        footer = f'{footer or "cases"}: synthetic Euro NCAP test geometry'
+    figure_paths = write_figures(table, outcomes, out_dir / FIGURES_DIR, dpi=dpi, source=footer,
+                                 euro_ncap=runs)
     doc, warnings = build_document(table, outcomes, run, figure_paths, label=label,
-                                   synthetic=synthetic)
+                                   synthetic=synthetic, euro_ncap=runs)
     md_path = out_dir / MD_FILE
     md_path.write_text(to_markdown(doc, out_dir), encoding='utf-8')
     html_path = None

@@ -5,6 +5,7 @@ per SPEC.md section 8), built by rules written here, independent of fcw_ros.core
 
 from __future__ import annotations
 
+from collections.abc import Callable
 import csv
 import json
 from pathlib import Path
@@ -118,6 +119,13 @@ def make_sweep_dir(path: Path, *, n_cases: int = 30,
                  'reactions_s': list(REACTIONS), 'range_m': 50.0, 'decel_mps2': 7.848},
         'versions': {'fcw_ros': '0.1.0'}}), encoding='utf-8')
     return path
+
+
+@pytest.fixture
+def write_outcomes() -> Callable[[Path, list[dict[str, object]]], Path]:
+    """``write_outcomes(path, rows)``: write rows (dicts of the SPEC 8 columns, None for an
+    empty cell) as outcomes.csv."""
+    return lambda path, rows: write_csv(path, OUTCOME_COLUMNS, rows)
 
 
 @pytest.fixture
