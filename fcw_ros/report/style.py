@@ -27,8 +27,9 @@ TRIGGER_MARKERS = ('o', 's', '^', 'D', 'v', 'P', 'X', '<', '>')
 #: Lightest fill shade (mixing factor with white) for the slowest reaction time.
 MAX_REACTION_LIGHTEN = 0.6
 
-#: Colours of the outcome classes.
-OUTCOME_COLOURS = {'avoided': '#009E73', 'mitigated': '#E69F00', 'no_effect': '#7F7F7F'}
+#: Colours of the outcome classes: purples and grey, none of them a FOV colour (the FOV
+#: colours are the first ones of :data:`FOV_COLOURS`), so that no outcome reads as a FOV.
+OUTCOME_COLOURS = {'avoided': '#542788', 'mitigated': '#B2ABD2', 'no_effect': '#8C8C8C'}
 #: Colour of the paper's published points.
 PAPER_COLOUR = '#000000'
 
