@@ -6,7 +6,8 @@
 driver_model, evaluator) in this process under one executor on a fresh context, plays
 every case through the whole grid and waits until every expected outcome has arrived
 (or nothing has come for ``--stall-timeout`` seconds). ``--engine core`` runs the same
-grid straight on :func:`fcw_ros.core.evaluate.run_sweep`. Both write, under ``--out``:
+grid straight on the core, through the evaluation of ``python -m fcw_ros.core``
+(:func:`fcw_ros.core.cli.evaluate_into`). Both write, under ``--out``:
 
 - ``outcomes.csv`` and ``summary.csv`` (SPEC.md section 8), rows in case order then grid
   order; the two engines give byte-identical files;
@@ -18,7 +19,8 @@ grid straight on :func:`fcw_ros.core.evaluate.run_sweep`. Both write, under ``--
 fcw_ros.core`` does; ``--no-classify`` keeps them). Bad cases are skipped and reported
 (case id and field). SIGINT (or SIGTERM) stops the
 run cleanly: the bag is finalised and the CSVs hold every finished case; ``--resume``
-then completes the rest without recomputing finished cases. Exit status: 0 when every
+then completes the rest without recomputing finished cases (an ``outcomes.csv`` of another
+grid is refused, as by ``python -m fcw_ros.core --resume``). Exit status: 0 when every
 expected outcome is there, 1 when some are missing, 2 on bad arguments or input,
 130 when interrupted.
 """
@@ -26,11 +28,9 @@ expected outcome is there, 1 when some are missing, 2 on bad arguments or input,
 from __future__ import annotations
 
 import argparse
-from collections.abc import Callable, Iterator, Sequence
-import contextlib
+from collections.abc import Callable, Sequence
 from dataclasses import asdict, dataclass, field
 import datetime
-import gc
 import importlib.metadata
 import json
 import os
@@ -45,13 +45,13 @@ from typing import Any, TextIO
 from fcw_ros import __version__
 from fcw_ros.core.case import Case, SCENARIO_NAMES
 from fcw_ros.core.errors import FcwError, FormatError, ParameterError
-from fcw_ros.core.evaluate import OutcomeRecord, run_sweep
+from fcw_ros.core.evaluate import OutcomeRecord, tuned_gc
 from fcw_ros.core.params import PAPER_GRID, ParamGrid
-from fcw_ros.core.results import (completed_case_ids, format_table1, OutcomeWriter,
-                                  read_outcomes_csv, summarize, write_outcomes_csv,
+from fcw_ros.core.results import (format_table1, OutcomeWriter, summarize, write_outcomes_csv,
                                   write_summary_csv)
 
-__all__ = ['SweepResult', 'grid_from_params', 'load_data', 'main', 'run_core', 'run_graph']
+__all__ = ['DataSet', 'SweepResult', 'execute', 'grid_from_params', 'load_data', 'main',
+           'parse_args', 'prepare', 'run_core', 'run_graph', 'tuned_gc']
 
 OUTCOMES_FILE = 'outcomes.csv'
 SUMMARY_FILE = 'summary.csv'
@@ -143,6 +143,7 @@ class DataSet:
     synthetic: bool
     errors: list[FcwError] = field(default_factory=list)
     note: str = ''
+    classified: int = 0
 
 
 def _bundled_bags() -> list[Path]:
@@ -292,25 +293,6 @@ def grid_from_params(params_file: str | None = None, *, fovs: Sequence[float] | 
 
 # --------------------------------------------------------------------------- engines
 
-@contextlib.contextmanager
-def tuned_gc(threshold: int = 20_000) -> Iterator[None]:
-    """Fewer garbage-collector passes while a sweep allocates millions of small objects.
-
-    The objects alive at the start (the cases, the modules) are frozen out of the
-    collector's scans and the first-generation threshold is raised; both are restored
-    afterwards. Nothing is left uncollected: cycles are still found, only less often.
-    """
-    old = gc.get_threshold()
-    gc.collect()
-    gc.freeze()
-    gc.set_threshold(threshold, max(old[1], 20), max(old[2], 20))
-    try:
-        yield
-    finally:
-        gc.set_threshold(*old)
-        gc.unfreeze()
-
-
 @dataclass
 class SweepResult:
     """What an engine produced."""
@@ -327,8 +309,10 @@ class SweepResult:
 
 def run_core(cases: Sequence[Case], grid: ParamGrid, *, workers: int = 1,
              writer: OutcomeWriter | None = None, progress: Progress | None = None,
-             stop: Callable[[], bool] = lambda: False, chunk: int = 100) -> SweepResult:
+             stop: Callable[[], bool] = lambda: False) -> SweepResult:
     """The grid over the cases on the core, in chunks written as they finish.
+
+    The evaluation of ``python -m fcw_ros.core``: :func:`fcw_ros.core.cli.evaluate_into`.
 
     :param cases: the cases
     :param grid: the grid
@@ -336,26 +320,14 @@ def run_core(cases: Sequence[Case], grid: ParamGrid, *, workers: int = 1,
     :param writer: outcomes.csv writer the rows of each chunk go to
     :param progress: progress bar
     :param stop: polled between chunks; True ends the run early
-    :param chunk: cases per chunk (times ``workers``)
     """
+    from fcw_ros.core.cli import evaluate_into  # noqa: PLC0415
+
     start = time.perf_counter()
-    records: list[OutcomeRecord] = []
-    finished: set[str] = set()
-    size = max(1, chunk * max(1, workers))
-    interrupted = False
-    with tuned_gc():
-        for lo in range(0, len(cases), size):
-            if stop():
-                interrupted = True
-                break
-            part = cases[lo:lo + size]
-            new = run_sweep(part, grid, workers=workers if len(part) > 1 else 1)
-            records.extend(new)
-            finished.update(c.case_id for c in part)
-            if writer is not None:
-                writer.write(new)
-            if progress is not None:
-                progress.update(len(finished))
+    records, interrupted = evaluate_into(
+        writer, cases, grid, workers=workers, stop=stop,
+        progress=None if progress is None else progress.update)
+    finished = {r.case_id for r in records}
     return SweepResult(records, finished, interrupted=interrupted,
                        seconds=time.perf_counter() - start)
 
@@ -602,31 +574,65 @@ def main(argv: Sequence[str] | None = None) -> int:
         return EXIT_INTERRUPTED
 
 
-def _main(argv: Sequence[str] | None) -> int:
-    from fcw_ros.nodes.common import StopFlag  # noqa: PLC0415 (keeps --help free of rclpy)
+def _say(args: argparse.Namespace) -> Callable[[str], None]:
+    return (lambda text: None) if args.quiet else (lambda text: print(text, file=sys.stderr))
 
-    args = parse_args(argv)
-    os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
-    out_dir = Path(args.out)
-    say = (lambda text: None) if args.quiet else (lambda text: print(text, file=sys.stderr))
-    timings: dict[str, float] = {}
+
+def prepare(args: argparse.Namespace) -> tuple[DataSet, ParamGrid, dict[str, float]]:
+    """What a run needs before it starts: the grid and the cases (loaded, duplicates left
+    out, ``UNKNOWN`` ones classified unless ``--no-classify``).
+
+    :param args: from :func:`parse_args`
+    :returns: the data, the grid, and the timings so far (``load_s``)
+    :raises FcwError: bad grid parameters or unreadable input
+    """
+    say = _say(args)
     t0 = time.perf_counter()
-    try:
-        grid = grid_from_params(args.params_file, fovs=args.fov, triggers=args.trigger,
-                                reactions=args.reaction)
-        data = load_data(args.cases, args.bag)
-    except FcwError as exc:
-        print(f'sweep: error: {exc}', file=sys.stderr)
-        return EXIT_USAGE
+    grid = grid_from_params(args.params_file, fovs=args.fov, triggers=args.trigger,
+                            reactions=args.reaction)
+    data = load_data(args.cases, args.bag)
     _duplicates(data)
     n_unknown = sum(1 for c in data.cases if c.scenario == 'UNKNOWN')
+    data.classified = 0
     if n_unknown and not args.no_classify:
         from fcw_ros.core.cli import apply_classifier, default_classifier  # noqa: PLC0415
 
         data.cases = apply_classifier(data.cases, default_classifier(args.traffic))
+        data.classified = n_unknown
         say(f'classified {n_unknown} UNKNOWN case(s) from their trajectories '
             f'({args.traffic}-hand traffic)')
-    timings['load_s'] = time.perf_counter() - t0
+    return data, grid, {'load_s': time.perf_counter() - t0}
+
+
+def _main(argv: Sequence[str] | None) -> int:
+    args = parse_args(argv)
+    os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
+    try:
+        data, grid, timings = prepare(args)
+    except FcwError as exc:
+        print(f'sweep: error: {exc}', file=sys.stderr)
+        return EXIT_USAGE
+    return execute(args, data, grid, timings=timings, argv=argv)
+
+
+def execute(args: argparse.Namespace, data: DataSet, grid: ParamGrid, *,
+            timings: dict[str, float] | None = None,
+            argv: Sequence[str] | None = None) -> int:
+    """Everything a sweep does after loading: run the engine, write every output file.
+
+    :param args: from :func:`parse_args`
+    :param data: from :func:`prepare` (not changed)
+    :param grid: from :func:`prepare`
+    :param timings: timings so far, recorded in ``run.json``
+    :param argv: the command line, recorded in ``run.json`` (default ``sys.argv[1:]``)
+    :returns: the exit status
+    """
+    from fcw_ros.core.cli import resume_records, write_errors  # noqa: PLC0415
+    from fcw_ros.nodes.common import StopFlag  # noqa: PLC0415 (keeps --help free of rclpy)
+
+    out_dir = Path(args.out)
+    say = _say(args)
+    timings = dict(timings or {})
     if data.note:
         say(f'note: {data.note}')
     for error in data.errors:
@@ -637,27 +643,21 @@ def _main(argv: Sequence[str] | None) -> int:
     out_dir.mkdir(parents=True, exist_ok=True)
     if not args.resume:
         _prepare_fresh(out_dir)
-    from fcw_ros.io.cases import error_record  # noqa: PLC0415
-
-    (out_dir / ERRORS_FILE).write_text(''.join(f'{error_record(e)}\n' for e in data.errors),
-                                       encoding='utf-8')
+    write_errors(out_dir / ERRORS_FILE, data.errors)
     outcomes_path = out_dir / OUTCOMES_FILE
     order = [c.case_id for c in data.cases]
     kept: list[OutcomeRecord] = []
     if args.resume and outcomes_path.exists():
-        try:
-            prior = read_outcomes_csv(outcomes_path, allow_truncated=True)
+        try:   # the core CLI's resume: complete cases of this grid; another grid is refused
+            kept = _canonical(resume_records(outcomes_path, data.cases, grid), order)
         except FcwError as exc:
             print(f'sweep: error: cannot resume: {exc}', file=sys.stderr)
             return EXIT_USAGE
-        wanted = set(grid.combinations())
-        done_ids = completed_case_ids(prior, wanted) & set(order)
-        kept = _canonical([r for r in prior if r.case_id in done_ids and
-                           (r.fov_deg, r.trigger_ttc_s, r.reaction_s) in wanted], order)
         write_outcomes_csv(outcomes_path, kept)
-        say(f'resume: {len(done_ids)} finished case(s) kept, '
-            f'{len(data.cases) - len(done_ids)} to run')
     done_before = {r.case_id for r in kept}
+    if args.resume:
+        say(f'resume: {len(done_before)} finished case(s) kept, '
+            f'{len(data.cases) - len(done_before)} to run')
     todo = [c for c in data.cases if c.case_id not in done_before]
     expected = len(data.cases)
     progress = Progress(len(todo), enabled=not args.quiet)
@@ -711,7 +711,7 @@ def _main(argv: Sequence[str] | None) -> int:
         },
         'bad_cases': [str(e) for e in data.errors],
         'n_rejected': len(data.errors),
-        'classified_unknown': 0 if args.no_classify else n_unknown,
+        'classified_unknown': data.classified,
         'invalid_cases': invalid,
         'missing_cases': missing[:1000],
         'interrupted': result.interrupted,

@@ -17,8 +17,11 @@ the case file cannot be read or holds no valid case (or, with ``--strict``, any 
 2 for invalid parameters (argparse style), 130 when interrupted (the rows written so far
 stay in ``outcomes.csv``; ``--resume`` continues from them).
 
-:func:`run_core` is the same run as a function; the ``sweep`` executable calls it for
-``--engine core``.
+:func:`run_core` is the same run as a function. Its parts are shared with the ``sweep``
+executable, so that ``sweep --engine core`` and this command evaluate, write, resume and
+report rejected cases through one code path: :func:`evaluate_into` (the chunked evaluation,
+each chunk appended to ``outcomes.csv`` and flushed as it finishes), :func:`resume_records`
+(the complete cases of an interrupted run) and :func:`write_errors` (``errors.txt``).
 """
 
 from __future__ import annotations
@@ -42,15 +45,15 @@ import shapely
 import fcw_ros
 from fcw_ros.core.case import Case, G
 from fcw_ros.core.errors import FcwError, FormatError, ParameterError
-from fcw_ros.core.evaluate import OutcomeRecord, run_sweep
+from fcw_ros.core.evaluate import OutcomeRecord, run_sweep, tuned_gc
 from fcw_ros.core.params import PAPER_GRID, ParamGrid
 from fcw_ros.core.results import (completed_case_ids, format_table1, OutcomeWriter,
                                   read_outcomes_csv, summarize, SummaryRow,
                                   write_outcomes_csv, write_summary_csv)
 from fcw_ros.io.cases import error_record, load_cases, LoadResult
 
-__all__ = ['Classifier', 'RunResult', 'apply_classifier', 'build_parser', 'grid_from_args',
-           'main', 'run_core', 'run_info']
+__all__ = ['Classifier', 'RunResult', 'apply_classifier', 'build_parser', 'evaluate_into',
+           'grid_from_args', 'main', 'resume_records', 'run_core', 'run_info', 'write_errors']
 
 Classifier = Callable[[Case], str]
 """Maps a case to a scenario label (CN, CF, L, TL, TR, OTHER); used for UNKNOWN cases."""
@@ -97,8 +100,17 @@ def apply_classifier(cases: Sequence[Case], classify: Classifier | None) -> list
             for case in cases]
 
 
-def _resume_records(path: Path, cases: Sequence[Case], grid: ParamGrid) -> list[OutcomeRecord]:
-    """Rows of an interrupted run that can be kept: complete cases of this file and grid."""
+def resume_records(path: str | os.PathLike[str], cases: Sequence[Case],
+                   grid: ParamGrid) -> list[OutcomeRecord]:
+    """Rows of an interrupted run that can be kept: complete cases of these cases and grid.
+
+    :param path: the earlier ``outcomes.csv`` (a missing file keeps nothing)
+    :param cases: the cases of this run
+    :param grid: the grid of this run
+    :returns: the rows of every case that has all combinations of ``grid``, in file order
+    :raises FormatError: when the file holds a combination that is not in ``grid``
+    """
+    path = Path(path)
     if not path.exists():
         return []
     old = read_outcomes_csv(path, allow_truncated=True)
@@ -113,6 +125,51 @@ def _resume_records(path: Path, cases: Sequence[Case], grid: ParamGrid) -> list[
     ids = {case.case_id for case in cases}
     complete = completed_case_ids(old, combos) & ids
     return [r for r in old if r.case_id in complete]
+
+
+_resume_records = resume_records
+
+
+def write_errors(path: str | os.PathLike[str], errors: Sequence[FcwError]) -> None:
+    """``errors.txt``: one line per rejected case (file:line, case id, field, reason).
+
+    :param path: the file (replaced; empty when there is no error)
+    :param errors: the rejected cases
+    """
+    with open(path, 'w', encoding='utf-8') as handle:
+        for error in errors:
+            handle.write(f'{error_record(error)}\n')
+
+
+def evaluate_into(writer: OutcomeWriter | None, cases: Sequence[Case], grid: ParamGrid, *,
+                  workers: int = 1, progress: Callable[[int], None] | None = None,
+                  stop: Callable[[], bool] | None = None) -> tuple[list[OutcomeRecord], bool]:
+    """Evaluate the cases chunk by chunk; each chunk's rows go to ``writer`` (flushed).
+
+    Chunks of :data:`CHUNK_CASES` cases per worker, in case order, under
+    :func:`~fcw_ros.core.evaluate.tuned_gc`; an interrupted run keeps every finished chunk.
+
+    :param writer: where the rows of each chunk are written (None writes nothing)
+    :param cases: the cases
+    :param grid: the grid
+    :param workers: processes of :func:`~fcw_ros.core.evaluate.run_sweep`
+    :param progress: called with the number of cases done so far (in this call)
+    :param stop: polled before each chunk; True ends the run early
+    :returns: the records (case then grid order) and whether ``stop`` ended the run
+    """
+    size = max(1, CHUNK_CASES * max(1, workers))
+    records: list[OutcomeRecord] = []
+    with tuned_gc():
+        for start in range(0, len(cases), size):
+            if stop is not None and stop():
+                return records, True
+            chunk = run_sweep(cases[start:start + size], grid, workers=workers)
+            if writer is not None:
+                writer.write(chunk)
+            records.extend(chunk)
+            if progress is not None:
+                progress(min(start + size, len(cases)))
+    return records, False
 
 
 def run_info(loaded: LoadResult, cases: Sequence[Case], grid: ParamGrid, *,
@@ -187,31 +244,28 @@ def run_core(cases: str | os.PathLike[str] | LoadResult, out_dir: str | os.PathL
     loaded = cases if isinstance(cases, LoadResult) else load_cases(cases, workers=workers)
     out.mkdir(parents=True, exist_ok=True)
     result = RunResult(n_cases=len(loaded.cases), errors=list(loaded.errors))
-    with open(out / ERRORS_FILE, 'w', encoding='utf-8') as handle:
-        for error in loaded.errors:
-            handle.write(f'{error_record(error)}\n')
+    write_errors(out / ERRORS_FILE, loaded.errors)
     case_list = apply_classifier(loaded.cases, classify)
     info = run_info(loaded, case_list, grid, source_label=source_label, command=command)
     (out / RUN_FILE).write_text(json.dumps(info, indent=2) + '\n', encoding='utf-8')
     outcomes_path = out / OUTCOMES_FILE
-    kept = _resume_records(outcomes_path, case_list, grid) if resume else []
+    kept = resume_records(outcomes_path, case_list, grid) if resume else []
     if resume:
         # Rewrite the file with the complete cases only: no half case, no cut line.
         write_outcomes_csv(outcomes_path, kept)
     done_ids = {r.case_id for r in kept}
     todo = [case for case in case_list if case.case_id not in done_ids]
     result.n_resumed = len(case_list) - len(todo)
-    records = list(kept)
+    total = len(case_list)
+
+    def report(done: int) -> None:
+        if progress is not None:
+            progress(result.n_resumed + done, total)
+
     with OutcomeWriter(outcomes_path, append=resume) as writer:
-        total = len(case_list)
-        for start in range(0, len(todo), CHUNK_CASES):
-            chunk = run_sweep(todo[start:start + CHUNK_CASES], grid, workers=workers)
-            writer.write(chunk)
-            records.extend(chunk)
-            if progress is not None:
-                progress(result.n_resumed + min(start + CHUNK_CASES, len(todo)), total)
-    result.records = records
-    result.summary = summarize(records)
+        new, _ = evaluate_into(writer, todo, grid, workers=workers, progress=report)
+    result.records = [*kept, *new]
+    result.summary = summarize(result.records)
     write_summary_csv(out / SUMMARY_FILE, result.summary)
     (out / TABLE_FILE).write_text(format_table1(result.summary) if result.summary else '',
                                   encoding='utf-8')

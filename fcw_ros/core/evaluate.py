@@ -12,10 +12,13 @@ per combination, which is what :func:`evaluate_case_by_stages` (and the node gra
 
 from __future__ import annotations
 
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterator, Sequence
 from concurrent.futures import ProcessPoolExecutor
+import contextlib
 from dataclasses import astuple, dataclass, fields
+import gc
 import multiprocessing
+import threading
 
 import numpy as np
 
@@ -27,7 +30,7 @@ from fcw_ros.core.params import ParamGrid
 from fcw_ros.core.sensor import detect, detected_in_window
 
 __all__ = ['OUTCOME_COLUMNS', 'OutcomeRecord', 'ProgressCallback', 'evaluate_case',
-           'evaluate_case_by_stages', 'make_record', 'run_sweep']
+           'evaluate_case_by_stages', 'make_record', 'run_sweep', 'tuned_gc']
 
 ProgressCallback = Callable[[int, int], None]
 
@@ -126,6 +129,40 @@ def evaluate_case(case: Case, grid: ParamGrid) -> list[OutcomeRecord]:
             outcome = no_effect(brake.reason, v_orig)
         records.append(make_record(case, fov, warning, brake, outcome))
     return records
+
+
+_GC_LOCK = threading.Lock()
+_GC_DEPTH = 0
+
+
+@contextlib.contextmanager
+def tuned_gc(threshold: int = 20_000) -> Iterator[None]:
+    """Fewer garbage-collector passes while a sweep allocates millions of small objects.
+
+    The objects alive at the start (the cases, the modules) are frozen out of the
+    collector's scans and the first-generation threshold is raised; both are restored
+    afterwards. Nothing is left uncollected: cycles are still found, only less often. Nested
+    uses are free: only the outermost one changes the settings.
+
+    :param threshold: first-generation threshold while it is active
+    """
+    global _GC_DEPTH
+    with _GC_LOCK:
+        _GC_DEPTH += 1
+        outermost = _GC_DEPTH == 1
+    old = gc.get_threshold()
+    if outermost:
+        gc.collect()
+        gc.freeze()
+        gc.set_threshold(threshold, max(old[1], 20), max(old[2], 20))
+    try:
+        yield
+    finally:
+        with _GC_LOCK:
+            _GC_DEPTH -= 1
+        if outermost:
+            gc.set_threshold(*old)
+            gc.unfreeze()
 
 
 _WORKER_STATE: tuple[Sequence[Case], ParamGrid] | None = None

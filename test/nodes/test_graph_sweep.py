@@ -253,3 +253,29 @@ def test_sweep_reads_csv_tables_and_pose_bags(tmp_path: Path) -> None:
         [c.case_id for c in load_pose_bag(examples / 'pose_bag' / 'EX-CN-01').cases]
     assert sweep.main(['--cases', str(examples / 'csv'), '--out', str(tmp_path), '--quiet',
                        *GRID_ARGS]) == 0
+
+
+def test_core_engine_writes_what_the_core_cli_writes(case_file: Path, tmp_path: Path) -> None:
+    """``sweep --engine core`` and ``python -m fcw_ros.core`` share one evaluation path."""
+    from fcw_ros.core import cli as core_cli
+
+    assert sweep.main(['--cases', str(case_file), '--out', str(tmp_path / 'sweep'), '--quiet',
+                       '--engine', 'core', *GRID_ARGS]) == 0
+    assert core_cli.main(['--cases', str(case_file), '--out', str(tmp_path / 'cli'), '--quiet',
+                          *GRID_ARGS]) == 0
+    for name in ('outcomes.csv', 'summary.csv', 'errors.txt'):
+        assert (tmp_path / 'sweep' / name).read_bytes() == \
+            (tmp_path / 'cli' / name).read_bytes(), name
+    assert 'BAD-1' in (tmp_path / 'sweep' / 'errors.txt').read_text()
+
+
+def test_resume_refuses_the_outcomes_of_another_grid(graph_run: Path, case_file: Path,
+                                                     tmp_path: Path,
+                                                     capsys: pytest.CaptureFixture[str]) -> None:
+    (tmp_path / 'outcomes.csv').write_bytes((graph_run / 'outcomes.csv').read_bytes())
+    code = sweep.main(['--cases', str(case_file), '--out', str(tmp_path), '--quiet',
+                       '--engine', 'core', '--resume', '--fov', '30', '--trigger', '1.7',
+                       '--reaction', '0.6'])
+    assert code == sweep.EXIT_USAGE
+    assert 'cannot resume' in capsys.readouterr().err
+    assert (tmp_path / 'outcomes.csv').read_bytes() == (graph_run / 'outcomes.csv').read_bytes()
