@@ -32,6 +32,7 @@ from fcw_ros.core.driver import BrakeCommand
 from fcw_ros.core.errors import CaseError
 from fcw_ros.core.evaluate import OutcomeRecord
 from fcw_ros.core.fcw import Warning
+from fcw_ros.core.outcome import CaseKinematics
 from fcw_ros.core.sensor import Detections
 from fcw_msgs import msg as fcw_msg
 
@@ -207,14 +208,32 @@ def scenario_to_case(msg: Any, *, source: str | None = None) -> Case:
 
 
 class DecodedScenario:
-    """A serialised scenario decoded once: the message, and its case or why it has none."""
+    """A serialised scenario decoded once: the message, and its case or why it has none.
 
-    __slots__ = ('msg', 'case', 'error')
+    It also holds what is derived from the case alone and needed by more than one
+    evaluation (:meth:`kinematics`), built on first use and then shared by every node of the
+    process that receives the same scenario. Everything here is read-only.
+    """
+
+    __slots__ = ('msg', 'case', 'error', '_kinematics')
 
     def __init__(self, msg: Any, case: Case | None, error: CaseError | None):
         self.msg = msg
         self.case = case
         self.error = error
+        self._kinematics: CaseKinematics | None = None
+
+    def kinematics(self) -> CaseKinematics:
+        """The case's :class:`~fcw_ros.core.outcome.CaseKinematics` (car path, cyclist motion),
+        built once; a pure function of the case, so sharing it changes no result.
+
+        :raises ValueError: for a malformed scenario (no case)
+        """
+        if self.case is None:
+            raise ValueError('a malformed scenario has no kinematics')
+        if self._kinematics is None:
+            self._kinematics = CaseKinematics.of(self.case)
+        return self._kinematics
 
 
 class ScenarioDecoder:

@@ -6,7 +6,9 @@ Subscribes to ``/fcw/warnings`` and to ``/fcw/scenario`` (the original brake tim
 case decides ``original_brake_earlier``; the case is kept by id until its warnings come)
 and publishes one ``fcw_msgs/BrakeCommands`` per case on ``/fcw/brake_commands``
 (SPEC.md section 4): for every warning (FOV, trigger) and every configured reaction time,
-:func:`fcw_ros.core.driver.brake_command` gives the onset and whether it applies.
+:func:`fcw_ros.core.driver.brake_command` gives the onset and whether it applies (its
+unchecked form, on the reaction times and deceleration the parameter callback validated with
+the same checks).
 """
 
 from __future__ import annotations
@@ -15,7 +17,7 @@ from collections.abc import Sequence
 from typing import Any
 
 from fcw_ros.core.case import Case
-from fcw_ros.core.driver import brake_command
+from fcw_ros.core.driver import brake_command_unchecked
 from fcw_ros.core.params import check_decel, check_reaction, DEFAULT_DECEL_MPS2, PAPER_GRID
 from fcw_ros.io.messages import (brake_commands_to_msg, SHARED_SCENARIO_DECODER,
                                  warnings_from_msg)
@@ -90,9 +92,11 @@ class DriverModelNode(ValidatedNode):
             self._respond(parts['case'], parts['warnings'])
 
     def _respond(self, case: Case, msg: Warnings) -> None:
-        reactions = self.p['reactions_s']
-        decel = self.p['decel_mps2']
-        commands = [(fov, warning.trigger_ttc_s, brake_command(case, warning, reaction, decel))
+        reactions = self.p['reactions_s']   # each passed check_reaction (DRIVER_PARAMS)
+        decel = self.p['decel_mps2']           # passed check_decel
+        brake_time = case.original_brake_time
+        commands = [(fov, warning.trigger_ttc_s,
+                     brake_command_unchecked(brake_time, warning, reaction, decel))
                     for fov, warning in warnings_from_msg(msg) for reaction in reactions]
         self.publisher.publish(brake_commands_to_msg(case.case_id, commands, stamp=self.stamp(),
                                                      frame_id=self.p['frame_id']))

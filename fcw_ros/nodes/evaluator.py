@@ -32,12 +32,12 @@ from fcw_ros.core.case import Case
 from fcw_ros.core.driver import BrakeCommand
 from fcw_ros.core.errors import CaseError, FcwError, FormatError, ParameterError
 from fcw_ros.core.evaluate import make_record, OutcomeRecord
-from fcw_ros.core.outcome import CaseKinematics, evaluate_brake, Outcome
+from fcw_ros.core.outcome import evaluate_brakes, Outcome
 from fcw_ros.core.results import (OutcomeWriter, read_outcomes_csv, summarize,
                                   write_outcomes_csv, write_summary_csv)
 from fcw_ros.io.bag import BagRecorder, FCW_TOPICS
-from fcw_ros.io.messages import (brake_commands_from_msg, outcomes_to_msg, peek_case_id,
-                                 SHARED_SCENARIO_DECODER, warnings_from_msg)
+from fcw_ros.io.messages import (brake_commands_from_msg, DecodedScenario, outcomes_to_msg,
+                                 peek_case_id, SHARED_SCENARIO_DECODER, warnings_from_msg)
 from fcw_ros.nodes.common import (BRAKE_COMMANDS_TOPIC, DEFAULT_QOS_DEPTH, DETECTIONS_TOPIC,
                                   finite, NodeInterface, OUTCOMES_TOPIC, Param, PendingCases,
                                   pipeline_qos, QOS_DEPTH_DESCRIPTION, run_node,
@@ -93,31 +93,21 @@ INTERFACE = NodeInterface(
             'summary_csv: the tables of SPEC.md section 8.')
 
 
-def evaluate_commands(case: Case, commands: Sequence[BrakeCommand]) -> list[Outcome]:
+def evaluate_commands(case: Case, commands: Sequence[BrakeCommand], *,
+                      decoded: DecodedScenario | None = None) -> list[Outcome]:
     """The outcome of each brake command of one case, in order.
 
-    Each command that applies is evaluated by
-    :meth:`fcw_ros.core.outcome.CaseKinematics.braking_outcomes`, all distinct onsets of a
-    deceleration in one pass (the core guarantees each onset's result is that of
-    :func:`~fcw_ros.core.outcome.evaluate_brake`, whichever onsets are evaluated with it);
-    the others by :func:`~fcw_ros.core.outcome.evaluate_brake` (no effect, with the reason).
+    :func:`fcw_ros.core.outcome.evaluate_brakes`: equal to
+    :func:`~fcw_ros.core.outcome.evaluate_brake` command by command, the counterfactual
+    computed once per distinct onset.
+
+    :param case: the case
+    :param commands: its brake commands
+    :param decoded: the decoded scenario of the case, whose shared kinematics are used
+    :raises ParameterError: on a command that applies but has no onset or a bad deceleration
     """
-    outcomes: list[Outcome | None] = [None] * len(commands)
-    by_decel: dict[float, dict[float, list[int]]] = {}
-    for i, command in enumerate(commands):
-        if command.applies and command.brake_time_s is not None and command.decel_mps2 > 0.0:
-            by_decel.setdefault(command.decel_mps2, {}).setdefault(
-                command.brake_time_s, []).append(i)
-        else:
-            outcomes[i] = evaluate_brake(case, command)
-    if by_decel:
-        kinematics = CaseKinematics.of(case)
-        for decel, by_onset in by_decel.items():
-            onsets = sorted(by_onset)
-            for onset, outcome in zip(onsets, kinematics.braking_outcomes(onsets, decel)):
-                for i in by_onset[onset]:
-                    outcomes[i] = outcome
-    return outcomes  # type: ignore[return-value]
+    kinematics = decoded.kinematics() if decoded is not None and decoded.case is case else None
+    return evaluate_brakes(case, commands, kinematics=kinematics)
 
 
 class CaseResult:
@@ -218,7 +208,7 @@ class EvaluatorNode(ValidatedNode):
                                     int(msg.index), int(msg.count), [], str(exc)),
                          scenario=str(msg.scenario), weight=float(msg.weight))
             return
-        self._join(case.case_id, 'case', (case, int(msg.index), int(msg.count)))
+        self._join(case.case_id, 'case', (decoded, int(msg.index), int(msg.count)))
 
     def on_warnings(self, raw: bytes) -> None:
         """Record the warnings and keep them for the warning times of the records."""
@@ -236,9 +226,10 @@ class EvaluatorNode(ValidatedNode):
         parts = self._pending.add(case_id, part, value)
         if parts is None:
             return
-        case, index, count = parts['case']
+        decoded, index, count = parts['case']
+        case = decoded.case
         try:
-            records = self.evaluate(case, parts['warnings'], parts['commands'])
+            records = self.evaluate(case, parts['warnings'], parts['commands'], decoded=decoded)
         except FcwError as exc:
             self.get_logger().error(f'case {case_id!r} cannot be evaluated: {exc}')
             self._finish(CaseResult(case_id, index, count, [], str(exc)),
@@ -250,16 +241,21 @@ class EvaluatorNode(ValidatedNode):
     # ------------------------------------------------------------------ evaluation
 
     @staticmethod
-    def evaluate(case: Case, warnings_msg: Warnings, commands_msg: BrakeCommands
-                 ) -> list[OutcomeRecord]:
+    def evaluate(case: Case, warnings_msg: Warnings, commands_msg: BrakeCommands, *,
+                 decoded: DecodedScenario | None = None) -> list[OutcomeRecord]:
         """The records of one case from its warnings and brake commands (message order).
 
+        :param case: the case
+        :param warnings_msg: its ``Warnings`` (for the warning times)
+        :param commands_msg: its ``BrakeCommands``
+        :param decoded: its decoded scenario (shared kinematics), if at hand
         :raises CaseError: when a command has no matching warning
         """
         warnings = {(fov, warning.trigger_ttc_s): warning
                     for fov, warning in warnings_from_msg(warnings_msg)}
         commands = brake_commands_from_msg(commands_msg)
-        outcomes = evaluate_commands(case, [command for _, _, command in commands])
+        outcomes = evaluate_commands(case, [command for _, _, command in commands],
+                                     decoded=decoded)
         records = []
         for (fov, trigger, command), outcome in zip(commands, outcomes):
             warning = warnings.get((fov, trigger))

@@ -4,8 +4,9 @@
 
 Subscribes to ``/fcw/detections`` and publishes one ``fcw_msgs/Warnings`` per case on
 ``/fcw/warnings`` (SPEC.md section 3): for every FOV of the detections and every
-configured trigger TTC (FOV outer, trigger inner), :func:`fcw_ros.core.fcw.warn` gives the
-warning time and the delay caused by occlusion or the cone.
+configured trigger TTC (FOV outer, trigger inner), :func:`fcw_ros.core.fcw.warn_many` (equal
+to :func:`~fcw_ros.core.fcw.warn` per trigger) gives the warning time and the delay caused by
+occlusion or the cone.
 """
 
 from __future__ import annotations
@@ -14,7 +15,7 @@ from collections.abc import Sequence
 from typing import Any
 
 from fcw_ros.core.errors import CaseError
-from fcw_ros.core.fcw import warn
+from fcw_ros.core.fcw import warn_many
 from fcw_ros.core.params import check_trigger, PAPER_GRID
 from fcw_ros.io.messages import detected_from_msg, warnings_to_msg
 from fcw_ros.nodes.common import (DEFAULT_QOS_DEPTH, DETECTIONS_TOPIC, float_list,
@@ -67,8 +68,8 @@ class FcwNode(ValidatedNode):
             self.get_logger().error(f'skipping malformed detections: {exc}')
             return
         triggers = self.p['triggers_s']
-        warnings = [(fov, warn(t, detected, trigger))
-                    for fov, detected in series for trigger in triggers]
+        warnings = [(fov, warning) for fov, detected in series
+                    for warning in warn_many(t, detected, triggers)]
         self.publisher.publish(warnings_to_msg(msg.case_id, warnings, stamp=self.stamp(),
                                                frame_id=self.p['frame_id']))
         self.cases_done += 1
