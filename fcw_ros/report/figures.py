@@ -132,6 +132,7 @@ def draw_scatter(table: SummaryTable, group: str, *, dpi: int = style.REPORT_DPI
         fig = style.new_figure(*scatter_size(dpi), dpi)
         ax = fig.add_subplot()
         max_mitigated = 0.0
+        drawn: list[tuple[float, float]] = []
         for i, fov in enumerate(table.fovs):
             area = scatter_marker_area(i, n_fovs)
             for j, trigger in enumerate(table.triggers):
@@ -143,6 +144,10 @@ def draw_scatter(table: SummaryTable, group: str, *, dpi: int = style.REPORT_DPI
                 ax.plot([p[0] for p in pts], [p[1] for p in pts], color=style.fov_colour(i),
                         alpha=0.35, linewidth=1.0, zorder=2)
                 max_mitigated = max([max_mitigated] + [p[1] for p in pts])
+                drawn += [(p[0], p[1]) for p in pts]
+                for a, b in zip(pts, pts[1:]):  # the joining lines, for the label spots
+                    drawn += [(a[0] + f * (b[0] - a[0]), a[1] + f * (b[1] - a[1]))
+                              for f in np.linspace(0.1, 0.9, 9)]
                 ax.scatter([p[0] for p in pts], [p[1] for p in pts], s=area,
                            marker=style.trigger_marker(j),
                            facecolor=[style.point_fill(i, p[2], n_reactions) for p in pts],
@@ -150,6 +155,7 @@ def draw_scatter(table: SummaryTable, group: str, *, dpi: int = style.REPORT_DPI
         paper = _paper_points(table, group) if show_paper else []
         for combo, (x, y) in paper:
             max_mitigated = max(max_mitigated, y)
+            drawn.append((x, y))
             ours = table.get(group, combo)
             if ours is not None:
                 ax.plot([x, 100 * ours.avoided_rate], [y, 100 * ours.mitigated_rate],
@@ -161,14 +167,13 @@ def draw_scatter(table: SummaryTable, group: str, *, dpi: int = style.REPORT_DPI
             affected = 100 - no_effect
             ax.plot([0, affected], [affected, 0], color='#BBBBBB', linewidth=0.7,
                     linestyle=':', zorder=1)
-            # labels sit under the points (zorder 1.5 < 2): they never hide data
-            if affected <= y_top:
-                ax.text(1, affected - 1.5 * y_top / 50, f'no effect {no_effect} %',
-                        fontsize=7, color='#888888', va='top', zorder=1.5)
-            else:
-                ax.text(affected - y_top + 1, y_top - 1.5 * y_top / 50,
-                        f'no effect {no_effect} %', fontsize=7, color='#888888', va='top',
-                        zorder=1.5)
+            spot = _free_spot_on_line(affected, y_top, drawn)
+            if spot is not None:
+                # under the points (zorder 1.5 < 2) and placed away from them
+                ax.text(spot[0], spot[1], f'no effect {no_effect} %', fontsize=7,
+                        color='#888888', ha='center', va='center', zorder=1.5,
+                        bbox={'boxstyle': 'square,pad=0.1', 'facecolor': 'white',
+                              'edgecolor': 'none', 'alpha': 0.85})
         ax.set_xlim(0, 100)
         ax.set_ylim(0, y_top)
         ax.set_xlabel('avoidance rate (% of cases, weighted)')
@@ -177,6 +182,36 @@ def draw_scatter(table: SummaryTable, group: str, *, dpi: int = style.REPORT_DPI
         _scatter_legends(fig, ax, table, paper=[combo for combo, _ in paper])
         _footer(fig, source)
     return fig
+
+
+def _free_spot_on_line(affected: float, y_top: float, points: Sequence[tuple[float, float]]
+                       ) -> tuple[float, float] | None:
+    """Where to centre the label of the no-effect line ``avoided + mitigated = affected``: on
+    the line, or just beside it, inside the axes (x 0-100, y 0-``y_top``), where a label
+    box of about 0.16 x 0.04 of the axes is farthest from every drawn point (markers and
+    points along the lines joining them). Spots on the line win over spots beside it when
+    both are clear. None if no spot is clear of every point (the label is left out)."""
+    half_w, half_h = 0.08, 0.02
+    # the line's perpendicular in axes fractions, for the spots beside it
+    nx, ny = affected / y_top, affected / 100.0
+    norm = math.hypot(nx, ny) or 1.0
+    nx, ny = nx / norm, ny / norm
+    fractions = [(px / 100.0, py / y_top) for px, py in points]
+    best, best_score = None, 0.0
+    for offset in (0.0, 0.035, -0.035):
+        for s in np.linspace(0.0, 1.0, 81):
+            cx = s * affected / 100.0 + offset * nx
+            cy = (1.0 - s) * affected / y_top + offset * ny
+            if not (half_w <= cx <= 1.0 - half_w and half_h <= cy <= 1.0 - half_h):
+                continue
+            score = min((max(abs(fx - cx) - half_w, 0.0) ** 2
+                         + max(abs(fy - cy) - half_h, 0.0) ** 2 for fx, fy in fractions),
+                        default=1.0)
+            if score > best_score + 1e-12:
+                best, best_score = (100.0 * cx, y_top * cy), score
+        if best is not None and best_score > 4e-4:  # clear by 0.02 of the axes: keep it
+            break
+    return best
 
 
 def _paper_points(table: SummaryTable, group: str

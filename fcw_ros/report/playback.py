@@ -88,7 +88,8 @@ class Simulation:
 
     def key_times(self) -> list[tuple[str, float]]:
         """The three moments of the paper's Figure 3: the warning (or the theoretical warning
-        if none is issued), the brake onset (clipped to the impact) and the original impact."""
+        if none is issued), the brake onset (clipped to the impact: a brake onset after the
+        impact is named with its time and shown at t = 0) and the original impact."""
         t_first = float(self.case.t[0])
         if self.warning.warning_time_s is not None:
             warning = ('warning', self.warning.warning_time_s)
@@ -97,7 +98,7 @@ class Simulation:
         if self.brake.brake_time_s is not None and self.brake.brake_time_s < 0.0:
             brake = ('brake onset', self.brake.brake_time_s)
         elif self.brake.brake_time_s is not None:
-            brake = ('brake onset after impact: impact', 0.0)
+            brake = (f'brake onset after impact (t = {self.brake.brake_time_s:+.2f} s)', 0.0)
         else:
             brake = ('no brake onset (warning + DR)', min(warning[1] + self.reaction_s, 0.0))
         return [warning, brake, ('original impact', 0.0)]

@@ -225,6 +225,42 @@ def test_scatter_points_are_drawn_at_their_rates(tmp_path: Path) -> None:
         assert np.all(np.abs(pixel - expected) <= 8), (entry.combination, pixel, expected)
 
 
+def test_coinciding_fovs_stay_visible(tmp_path: Path) -> None:
+    """Three FOVs with the same rates: each FOV colour is still seen around the point."""
+    entries = [SummaryRow('ALL', fov, 2.0, 0.9, 10, 0.5, 0.2, 0.3, 1.0)
+               for fov in (30.0, 50.0, 70.0)]
+    dpi = 150
+    with style.style():
+        fig = figures.draw_scatter(SummaryTable(entries), 'ALL', dpi=dpi, show_paper=False)
+        path = style.save_png(fig, tmp_path / 'scatter.png', dpi)
+    pixels = _pixels(path)
+    x, y = fig.axes[0].transData.transform((50.0, 20.0))
+    row, col = int(round(pixels.shape[0] - y)), int(round(x))
+    around = pixels[row - 20:row + 21, col - 20:col + 21]
+    for i in range(3):
+        assert _has_colour(around, style.fov_colour(i), tol=10, min_count=10), i
+
+
+def test_scatter_text_covers_no_point(report: Path) -> None:
+    """No label (no-effect lines) lies on a drawn point; the paper's points are named in the
+    legend, not by text over the data."""
+    table = SummaryTable(read_summary_csv(report / 'summary.csv'))
+    checked = 0
+    for group in ('ALL', 'CN', 'TR'):
+        with style.style():
+            fig = figures.draw_scatter(table, group, dpi=DPI)
+            fig.canvas.draw()
+        ax = fig.axes[0]
+        renderer = fig.canvas.get_renderer()
+        boxes = [text.get_window_extent(renderer) for text in ax.texts]
+        assert len(boxes) >= 2 and not any('paper' in t.get_text() for t in ax.texts)
+        for collection in ax.collections:
+            for x, y in ax.transData.transform(collection.get_offsets()):
+                assert not any(box.contains(x, y) for box in boxes), (group, x, y)
+                checked += 1
+    assert checked > 3 * 36
+
+
 def test_heatmap_cells_have_the_colour_of_their_rate(sweep_dir: Path) -> None:
     """Sample each cell off its centre (clear of its label) at the axes transform."""
     from matplotlib import colormaps
