@@ -324,12 +324,20 @@ def render_animation(sim: Simulation, path: Path | str, *, dpi: int = style.REPO
 
 
 def find_case(cases_path: Path | str, case_id: str) -> Case:
-    """The case ``case_id`` of an fcw-case/1 file.
+    """The case ``case_id`` of an fcw-case/1 file, or of any case source the sweep reads
+    (CSV tables, a scenario-level or pose-level bag: the loader of ``case_player``).
 
     :raises RenderError: the case is not in the file (or its line is invalid)
     """
-    from fcw_ros.io.cases import load_cases  # noqa: PLC0415 (the io layer loads on use)
-    result = load_cases(cases_path)
+    path = Path(cases_path)
+    name = path.name.lower()
+    if path.is_dir() or name.endswith(('.mcap', '.csv')):
+        # the sweep's own loader (it lives with the node, which needs rclpy: load it on use)
+        from fcw_ros.nodes.case_player import load_case_source  # noqa: PLC0415
+        result = load_case_source(path)
+    else:
+        from fcw_ros.io.cases import load_cases  # noqa: PLC0415 (the io layer loads on use)
+        result = load_cases(path)
     for case in result.cases:
         if case.case_id == case_id:
             return case
@@ -352,7 +360,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument('--fov', type=float, required=True, help='FOV half-angle (deg)')
     parser.add_argument('--trigger', type=float, required=True, help='FCW trigger TTC (s)')
     parser.add_argument('--reaction', type=float, required=True, help='reaction time DR (s)')
-    parser.add_argument('--cases', type=Path, help='fcw-case/1 file (.jsonl or .jsonl.gz)')
+    parser.add_argument('--cases', type=Path,
+                        help='fcw-case/1 file (.jsonl or .jsonl.gz), CSV tables or a bag of '
+                             'cases (what sweep --cases / --bag read)')
     parser.add_argument('--run', type=Path,
                         help='sweep output directory: its run.json gives the case file '
                              '(cases_file) and the sensor and driver settings (grid)')

@@ -20,6 +20,7 @@ from fcw_ros.report.playback import scene_extent, scene_state, simulate
 from fcw_ros.report.render import (
     animation_size,
     draw_strip,
+    find_case,
     main,
     mp4_available,
     PanelArtists,
@@ -204,3 +205,24 @@ def test_cli(crossing: Any, tmp_path: Path, capsys: pytest.CaptureFixture[str]) 
                  '--cases', str(cases), '--out', str(out)])
     assert code == 2
     assert 'fov_deg' in capsys.readouterr().err
+
+
+def test_find_case_reads_the_sources_the_sweep_reads(crossing: Any, tmp_path: Path) -> None:
+    """A bag of scenarios (what ``sweep --bag`` and ``render --run`` of such a sweep name)
+    and a case file give the same case."""
+    pytest.importorskip('fcw_msgs')
+    from fcw_ros.io.bag import write_scenario_bag
+    from fcw_ros.io.cases import write_cases
+
+    cases = [crossing.make('A-1'), crossing.make('B-2', occluded=True)]
+    write_cases(tmp_path / 'cases.jsonl', cases)
+    write_scenario_bag(tmp_path / 'cases_bag', cases)
+    from_file = find_case(tmp_path / 'cases.jsonl', 'B-2')
+    from_bag = find_case(tmp_path / 'cases_bag', 'B-2')
+    assert from_bag.case_id == from_file.case_id == 'B-2'
+    assert np.array_equal(from_bag.car.track.x, from_file.car.track.x)
+    assert len(from_bag.occluders) == len(from_file.occluders) == 1
+    assert np.allclose(np.asarray(from_bag.occluders[0].polygon),
+                       np.asarray(from_file.occluders[0].polygon))
+    with pytest.raises(RenderError, match="'C-3' not found"):
+        find_case(tmp_path / 'cases_bag', 'C-3')
