@@ -151,7 +151,8 @@ def draw_scatter(table: SummaryTable, group: str, *, dpi: int = style.REPORT_DPI
                 ax.scatter([p[0] for p in pts], [p[1] for p in pts], s=area,
                            marker=style.trigger_marker(j),
                            facecolor=[style.point_fill(i, p[2], n_reactions) for p in pts],
-                           edgecolor=style.fov_colour(i), linewidth=1.3, zorder=3 + 0.01 * i)
+                           edgecolor=style.fov_colour(i), linewidth=1.3, zorder=3 + 0.01 * i,
+                           clip_on=False)  # points on an axis (0 %) stay whole
         paper = _paper_points(table, group) if show_paper else []
         for combo, (x, y) in paper:
             max_mitigated = max(max_mitigated, y)
@@ -161,7 +162,7 @@ def draw_scatter(table: SummaryTable, group: str, *, dpi: int = style.REPORT_DPI
                 ax.plot([x, 100 * ours.avoided_rate], [y, 100 * ours.mitigated_rate],
                         color=style.PAPER_COLOUR, linestyle=':', linewidth=1.0, zorder=2.4)
             ax.scatter([x], [y], s=190, marker='*', color=_paper_fill(table, combo),
-                       edgecolor=style.PAPER_COLOUR, linewidth=0.8, zorder=2.5)
+                       edgecolor=style.PAPER_COLOUR, linewidth=0.8, zorder=2.5, clip_on=False)
         y_top = max(10.0, 10.0 * math.ceil(max_mitigated * 1.15 / 10.0))
         for no_effect in (80, 60, 40, 20):
             affected = 100 - no_effect
