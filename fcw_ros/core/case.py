@@ -161,7 +161,7 @@ def _array(case_id: str, name: str, value: Any, *, source: str | None) -> FloatA
     if arr.ndim != 1:
         raise CaseError(case_id, name, f'expected a 1-D array, got shape {arr.shape}',
                         source=source)
-    if arr.size and not np.all(np.isfinite(arr)):
+    if arr.size and not np.isfinite(arr).all():
         bad = int(np.flatnonzero(~np.isfinite(arr))[0])
         raise CaseError(case_id, name, f'contains NaN or inf (index {bad})', source=source)
     return arr
@@ -197,11 +197,12 @@ def parse_track(case_id: str, name: str, raw: Any, *, source: str | None = None)
     if n < 2:
         raise CaseError(case_id, f'{name}.t', f'needs at least 2 samples, got {n}',
                         source=source)
-    if np.any(np.diff(arrays['t']) <= 0.0):
-        bad = int(np.flatnonzero(np.diff(arrays['t']) <= 0.0)[0]) + 1
+    t = arrays['t']
+    if (t[1:] <= t[:-1]).any():
+        bad = int(np.flatnonzero(np.diff(t) <= 0.0)[0]) + 1
         raise CaseError(case_id, f'{name}.t', f'not strictly increasing (index {bad})',
                         source=source)
-    if np.any(arrays['speed'] < 0.0):
+    if arrays['speed'].min() < 0.0:
         bad = int(np.flatnonzero(arrays['speed'] < 0.0)[0])
         raise CaseError(case_id, f'{name}.speed', f'negative speed (index {bad})',
                         source=source)
@@ -228,8 +229,9 @@ def resample(track: Track, t_new: FloatArray) -> Track:
 
 
 def _on_grid(track: Track, t_grid: FloatArray) -> bool:
+    # np.allclose(track.t, t_grid, rtol=0, atol=1e-9) for the finite times of a valid track
     return bool(len(track) == t_grid.shape[0]
-                and np.allclose(track.t, t_grid, rtol=0.0, atol=1e-9))
+                and float(np.abs(track.t - t_grid).max()) <= 1e-9)
 
 
 def common_grid(tracks: Sequence[Track]) -> FloatArray:
