@@ -27,10 +27,10 @@ each chunk appended to ``outcomes.csv`` and flushed as it finishes), :func:`resu
 from __future__ import annotations
 
 import argparse
-import functools
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
-from datetime import datetime, timezone
+from datetime import datetime, UTC
+import functools
 import json
 import os
 from pathlib import Path
@@ -47,9 +47,16 @@ from fcw_ros.core.case import Case, G
 from fcw_ros.core.errors import FcwError, FormatError, ParameterError
 from fcw_ros.core.evaluate import OutcomeRecord, run_sweep, tuned_gc
 from fcw_ros.core.params import PAPER_GRID, ParamGrid
-from fcw_ros.core.results import (completed_case_ids, format_table1, OutcomeWriter,
-                                  read_outcomes_csv, summarize, SummaryRow,
-                                  write_outcomes_csv, write_summary_csv)
+from fcw_ros.core.results import (
+    completed_case_ids,
+    format_table1,
+    OutcomeWriter,
+    read_outcomes_csv,
+    summarize,
+    SummaryRow,
+    write_outcomes_csv,
+    write_summary_csv,
+)
 from fcw_ros.io.cases import error_record, load_cases, LoadResult
 
 __all__ = ['Classifier', 'RunResult', 'apply_classifier', 'build_parser', 'evaluate_into',
@@ -209,7 +216,7 @@ def run_info(loaded: LoadResult, cases: Sequence[Case], grid: ParamGrid, *,
                  'decel_mps2': grid.decel_mps2, 'visibility': grid.visibility,
                  'mount_x': grid.mount_x, 'mount_y': grid.mount_y},
         'versions': {k: v for k, v in versions.items() if v is not None},
-        'created': datetime.now(timezone.utc).isoformat(timespec='seconds'),
+        'created': datetime.now(UTC).isoformat(timespec='seconds'),
         'command': command,
         'engine': 'core',
     }
@@ -346,7 +353,7 @@ def default_classifier(traffic: str = 'right') -> Classifier:
     Imported here, at the command-line layer, so that the simulation modules of the core
     do not depend on the data package.
     """
-    from fcw_ros.data.classify import classify_case
+    from fcw_ros.data.classify import classify_case  # noqa: PLC0415 (see above)
 
     return functools.partial(classify_case, traffic=traffic)
 

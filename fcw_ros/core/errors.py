@@ -39,7 +39,8 @@ class ParameterError(FcwError, ValueError):
 class FormatError(FcwError, ValueError):
     """A file (case file, CSV, bag) that cannot be read at all, or a bad line in it."""
 
-    def __init__(self, path: str, reason: str, *, line: int | None = None, field: str | None = None):
+    def __init__(self, path: str, reason: str, *, line: int | None = None,
+                 field: str | None = None):
         self.path = path
         self.line = line
         self.field = field

@@ -20,7 +20,7 @@ TIME_DECIMALS = 9
 
 
 @dataclass(frozen=True)
-class Warning:  # noqa: A001 - the domain name; import it as fcw.Warning
+class Warning:  # the domain name (shadows the builtin); import it as fcw.Warning
     """The warning of one detection series at one trigger TTC.
 
     :param trigger_ttc_s: the trigger TTC T (s); the theoretical warning is at t = -T

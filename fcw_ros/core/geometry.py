@@ -50,7 +50,8 @@ def unwrap_shortest(yaw: FloatArray) -> FloatArray:
     if yaw.shape[0] == 0:
         return yaw.astype(np.float64)
     steps = wrap_angle(np.diff(yaw))
-    return yaw[0] + np.concatenate(([0.0], np.cumsum(steps)))
+    unwrapped: FloatArray = yaw[0] + np.concatenate(([0.0], np.cumsum(steps)))
+    return unwrapped
 
 
 def box_corners(x: ArrayLike, y: ArrayLike, yaw: ArrayLike, length: float,
@@ -173,7 +174,7 @@ def segments_blocked(sx: FloatArray, sy: FloatArray, px: FloatArray, py: FloatAr
     coords[:, 1, 1] = py[idx]
     lines = shapely.linestrings(coords)
     hit = np.zeros(idx.size, dtype=np.bool_)
-    for (poly, _), cand in zip(polygons, near):
+    for (poly, _), cand in zip(polygons, near, strict=True):
         sub = np.flatnonzero(cand[idx] & ~hit)
         if sub.size:
             hit[sub] = shapely.intersects(poly, lines[sub])

@@ -14,6 +14,7 @@ moved step by step until the boxes touch or the car stops.
 from __future__ import annotations
 
 import bisect
+import itertools
 import math
 
 import shapely
@@ -39,7 +40,7 @@ def _wrap(angle: float) -> float:
 
 def _unwrapped(yaws: list[float]) -> list[float]:
     out = [yaws[0]]
-    for prev, cur in zip(yaws, yaws[1:]):
+    for prev, cur in itertools.pairwise(yaws):
         out.append(out[-1] + _wrap(cur - prev))
     return out
 
@@ -60,10 +61,14 @@ class _Scene:
     def __init__(self, case: Case) -> None:
         car, cyc = case.car.track, case.cyclist.track
         self.case = case
-        self.t = car.t.tolist()
-        self.car_x, self.car_y = car.x.tolist(), car.y.tolist()
-        self.car_yaw, self.car_speed = car.yaw.tolist(), car.speed.tolist()
-        self.cyc_x, self.cyc_y, self.cyc_yaw = cyc.x.tolist(), cyc.y.tolist(), cyc.yaw.tolist()
+        self.t: list[float] = car.t.tolist()
+        self.car_x: list[float] = car.x.tolist()
+        self.car_y: list[float] = car.y.tolist()
+        self.car_yaw: list[float] = car.yaw.tolist()
+        self.car_speed: list[float] = car.speed.tolist()
+        self.cyc_x: list[float] = cyc.x.tolist()
+        self.cyc_y: list[float] = cyc.y.tolist()
+        self.cyc_yaw: list[float] = cyc.yaw.tolist()
         self.polygons = [shapely.Polygon(o.polygon.tolist()) for o in case.occluders]
         # car path: cumulative arc length of the original centres
         self.arc = [0.0]

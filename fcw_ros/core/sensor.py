@@ -21,10 +21,10 @@ import shapely
 from fcw_ros.core.case import Case
 from fcw_ros.core.geometry import box_corners, prepared_polygons, segments_blocked, wrap_angle
 from fcw_ros.core.params import (
+    check_fov,
+    check_sensor,
     DEFAULT_RANGE_M,
     SensorParams,
-    check_sensor,
-    check_fov,
 )
 
 __all__ = ['Detections', 'SightLines', 'detect', 'detect_many', 'detected_in_window',
@@ -154,8 +154,9 @@ def detections_at(lines: SightLines, fov_deg: float) -> Detections:
     fov = check_fov(fov_deg)
     in_fov = np.abs(lines.bearing) <= math.radians(fov)
     detected = (lines.in_range & in_fov & ~lines.occluded).any(axis=1)
-    return Detections(fov, lines.in_range.any(axis=1), in_fov.any(axis=1),
-                      lines.occluded.all(axis=1), detected)
+    # asarray: the stubs type a reduction over an axis as 'scalar or array'; here it is (n,)
+    return Detections(fov, np.asarray(lines.in_range.any(axis=1)), np.asarray(in_fov.any(axis=1)),
+                      np.asarray(lines.occluded.all(axis=1)), np.asarray(detected))
 
 
 def detect_many(case: Case, fovs_deg: Sequence[float], *, range_m: float = DEFAULT_RANGE_M,

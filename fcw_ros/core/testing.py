@@ -28,13 +28,13 @@ from numpy.typing import NDArray
 import shapely
 
 from fcw_ros.core.case import (
+    build_case,
     Case,
     CYCLIST_LENGTH,
     CYCLIST_WIDTH,
     DT,
     Occluder,
     Track,
-    build_case,
 )
 from fcw_ros.core.geometry import box_corners, boxes_intersect
 
@@ -96,7 +96,7 @@ class _CarMotion:
         yaw = np.where(arc, h, yaw)
         return x, y, yaw
 
-    def state(self, tau: FloatArray) -> tuple[FloatArray, ...]:
+    def state(self, tau: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
         s, speed = self.arc_length(tau)
         x, y, yaw = self.pose(s)
         return x, y, yaw, speed
@@ -109,7 +109,7 @@ class _CyclistMotion:
     heading: float
     speed: float
 
-    def state(self, tau: FloatArray) -> tuple[FloatArray, ...]:
+    def state(self, tau: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
         x = self.x0 + self.speed * math.cos(self.heading) * tau
         y = self.y0 + self.speed * math.sin(self.heading) * tau
         return x, y, np.full_like(tau, self.heading), np.full_like(tau, self.speed)
@@ -236,7 +236,7 @@ def random_case(rng: np.random.Generator, case_id: str, scenario: str | None = N
     """
     if scenario is None:
         scenario = str(rng.choice(GENERATED_SCENARIOS, p=_MIX))
-    n_before = int(round(duration_s / DT))
+    n_before = round(duration_s / DT)
     for _ in range(max_tries):
         car_len, car_w = rng.uniform(3.8, 5.0), rng.uniform(1.6, 2.0)
         size = (car_len, car_w, CYCLIST_LENGTH, CYCLIST_WIDTH)
