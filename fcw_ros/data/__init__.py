@@ -22,7 +22,7 @@ def __getattr__(name: str) -> object:
     # the cache helpers live in the module of the ``generate`` executable; importing it
     # lazily keeps ``python -m fcw_ros.data.generate`` free of runpy warnings
     if name in ('default_population_path', 'ensure_default_population'):
-        from fcw_ros.data import generate
+        from fcw_ros.data import generate  # noqa: PLC0415 (lazy on purpose, see above)
         return getattr(generate, name)
     raise AttributeError(f'module {__name__!r} has no attribute {name!r}')
 

@@ -200,7 +200,7 @@ def confusion_matrix(labels: Sequence[str], predicted: Sequence[str]
     if len(labels) != len(predicted):
         raise ValueError('labels and predicted differ in length')
     matrix = {a: {b: 0 for b in SCENARIOS} for a in SCENARIOS}
-    for a, b in zip(labels, predicted):
+    for a, b in zip(labels, predicted, strict=True):
         matrix[a][b] += 1
     return matrix
 

@@ -19,6 +19,11 @@ import sys
 import numpy as np
 
 from fcw_ros.core.case import Case, SCENARIOS
+from fcw_ros.core.evaluate import run_sweep
+from fcw_ros.core.fcw import warn
+from fcw_ros.core.params import PAPER_GRID
+from fcw_ros.core.results import summarize, warning_criterion_counts
+from fcw_ros.core.sensor import detect_many
 from fcw_ros.data.classify import classify_cases, confusion_matrix, format_confusion
 from fcw_ros.data.generate import iter_cases, POPULATIONS
 
@@ -85,10 +90,6 @@ def describe(cases: Sequence[Case]) -> str:
 
 def sweep_table(cases: Sequence[Case], *, workers: int = 1) -> str:
     """Core sweep over the paper's grid; our rates beside the paper's, as Markdown."""
-    from fcw_ros.core.evaluate import run_sweep
-    from fcw_ros.core.params import PAPER_GRID
-    from fcw_ros.core.results import summarize
-
     rows = summarize(run_sweep(list(cases), PAPER_GRID, workers=workers))
     by_key = {(r.scenario, r.fov_deg, r.trigger_ttc_s, r.reaction_s): r for r in rows}
     out = ['| scenario | FOV 70 / 2.6 s / DR 0.6 s: avoided / mitigated, ours | paper '
@@ -126,10 +127,6 @@ def fcw_criterion_table(cases: Sequence[Case], fovs_deg: Sequence[float] = (30.0
     The criterion is :func:`fcw_ros.core.results.warning_criterion_counts`, the one the
     report applies to a sweep's outcomes.csv.
     """
-    from fcw_ros.core.fcw import warn
-    from fcw_ros.core.results import warning_criterion_counts
-    from fcw_ros.core.sensor import detect_many
-
     groups: dict[str, list[Case]] = {}
     for case in cases:
         test = str(case.meta.get('test', case.scenario))

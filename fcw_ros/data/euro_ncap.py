@@ -26,8 +26,16 @@ from typing import Any
 import numpy as np
 
 from fcw_ros.core.case import Case, CYCLIST_LENGTH, CYCLIST_WIDTH
-from fcw_ros.data.motion import (Motion, Path, realise, sample_scene, Scene, SpeedProfile,
-                                 touching_centre, touching_centres)
+from fcw_ros.data.motion import (
+    Motion,
+    Path,
+    realise,
+    sample_scene,
+    Scene,
+    SpeedProfile,
+    touching_centre,
+    touching_centres,
+)
 from fcw_ros.data.occluders import Obstacles, RoadFrame
 
 __all__ = ['ASSUMPTIONS', 'PROTOCOL', 'TestRun', 'generate_euro_ncap', 'iter_euro_ncap',
@@ -59,14 +67,14 @@ ASSUMPTIONS = (
     'speeds in steps of 5 km/h over each range',
     'impact positions measured from the side the bicycle comes from',
     'CBNAO: obstruction cars 4.0 x 1.7 m and 4.6 x 1.8 m parked in line, 1.0 m to the right '
-    'of the car\'s side, the nearer one ending 1.0 m before the bicycle\'s path, 1.0 m '
+    "of the car's side, the nearer one ending 1.0 m before the bicycle's path, 1.0 m "
     'between them; impact at 50 %',
     'CBFA: impact at 50 %',
     'CBLA: both speed ranges at 10/25/50/75 %',
     'CBTA: car turning at 10/15/20 km/h on radii 9.0/11.75/14.75 m (left) and 6.0/7.5/9.0 m '
     '(right), bicycle 15 km/h; left turn across an oncoming bicycle 1.0 m right of the '
     'centre of the opposite lane, impact at 50 % of the front; right turn across a '
-    'same-direction bicycle 1.0 m right of the car\'s lane, which meets the car\'s right '
+    "same-direction bicycle 1.0 m right of the car's lane, which meets the car's right "
     'side 1.0 m behind its front',
     'lane width 3.5 m',
 )
@@ -90,7 +98,7 @@ class TestRun:
         mode = f'-{self.mode}' if self.code == 'CBLA' else ''
         turn = f'-{self.turn}' if self.turn else ''
         return (f'SYN-ENCAP-{self.code}{mode}{turn}-{self.impact_pct:02d}'
-                f'-{int(round(self.car_kph)):03d}')
+                f'-{round(self.car_kph):03d}')
 
     @property
     def scenario(self) -> str:
@@ -114,12 +122,12 @@ def test_runs() -> list[TestRun]:
              for v in CBLA_FCW_SPEEDS_KPH]
     runs += [TestRun('CBTA', v, 15.0, 50, 'AEB', 'L', r) for v, r in CBTA_RUNS]
     runs += [TestRun('CBTA', v, 15.0, 50, 'AEB', 'R', r)
-             for (v, _), r in zip(CBTA_RUNS, CBTA_RIGHT_RADII)]
+             for (v, _), r in zip(CBTA_RUNS, CBTA_RIGHT_RADII, strict=True)]
     return runs
 
 
 def _straight_scene(run: TestRun) -> tuple[Scene, float]:
-    length, width = CAR_SIZE
+    width = CAR_SIZE[1]
     v_car = run.car_kph * KPH
     path = Path.from_curvature([0.0], [0.0], s_min=-(v_car * 7.0 + 10.0), s_max=30.0)
     car = Motion(path, SpeedProfile.constant(v_car))
@@ -142,7 +150,6 @@ def _turn_scene(run: TestRun, face: str = 'front', offset: float = 0.0) -> Scene
     :param face: the face of the car the bicycle meets (see ``touching_centres``)
     :param offset: lateral (front) or longitudinal (side) position of that meeting
     """
-    length, width = CAR_SIZE
     direction = 1.0 if run.turn == 'L' else -1.0
     k = direction / run.radius_m
     end = 0.5 * math.pi * run.radius_m
@@ -154,7 +161,7 @@ def _turn_scene(run: TestRun, face: str = 'front', offset: float = 0.0) -> Scene
         line_y, line_dir, heading = -(0.5 * LANE + 1.0), (1.0, 0.0), 0.0
     s = np.arange(0.0, end + 20.0, 0.01)
     x, y, h = path.pose(s)
-    px, py = touching_centres(x, y, h, CAR_SIZE, heading, BICYCLE, face=face, offset=offset)
+    _, py = touching_centres(x, y, h, CAR_SIZE, heading, BICYCLE, face=face, offset=offset)
     g = line_dir[0] * (py - line_y)
     i = int(np.flatnonzero(np.sign(g[1:]) != np.sign(g[:-1]))[0])
     s_impact = float(s[i] + 0.01 * g[i] / (g[i] - g[i + 1]))

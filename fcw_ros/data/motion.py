@@ -93,8 +93,8 @@ class Path:
         :param heading0: heading at ``s = 0`` (rad)
         :param ds: sampling step (m)
         """
-        i_min = int(math.floor(min(s_min, 0.0) / ds)) - 1
-        i_max = int(math.ceil(max(s_max, 0.0) / ds)) + 1
+        i_min = math.floor(min(s_min, 0.0) / ds) - 1
+        i_max = math.ceil(max(s_max, 0.0) / ds) + 1
         s = np.arange(i_min, i_max + 1, dtype=np.float64) * ds
         zero = -i_min
         kappa = (np.interp(s, np.asarray(knots_s, dtype=np.float64),
@@ -329,10 +329,11 @@ def _wrap(angle: FloatArray) -> FloatArray:
 
 
 def _rounded(track: Track) -> Track:
+    speed: FloatArray = np.maximum(track.speed, 0.0)
     return Track(track.t, np.round(track.x, POSITION_DECIMALS),
                  np.round(track.y, POSITION_DECIMALS),
                  np.round(_wrap(track.yaw), ANGLE_DECIMALS),
-                 np.round(np.maximum(track.speed, 0.0), POSITION_DECIMALS))
+                 np.round(speed, POSITION_DECIMALS))
 
 
 @dataclass(frozen=True, eq=False)
@@ -400,7 +401,7 @@ def realise(case_id: str, scenario: str, sampled: Sampled, *,
     if not contact_margin_ok(car, scene.car_size, cyclist, scene.cyclist_size):
         return None
     occ = tuple(Occluder(o[0], o[1], np.round(p, POSITION_DECIMALS))
-                for o, p in zip(occluders, polys))
+                for o, p in zip(occluders, polys, strict=True))
     return build_case(case_id, scenario, 1.0,
                       (scene.car_size[0], scene.car_size[1], car),
                       (scene.cyclist_size[0], scene.cyclist_size[1], cyclist),

@@ -30,8 +30,17 @@ from typing import Any
 import numpy as np
 
 from fcw_ros.core.case import Case, CYCLIST_LENGTH, CYCLIST_WIDTH, SCENARIOS
-from fcw_ros.data.motion import (Motion, Path, realise, Sampled, sample_scene, Scene,
-                                 SpeedProfile, touching_centre, touching_centres)
+from fcw_ros.data.motion import (
+    Motion,
+    Path,
+    realise,
+    sample_scene,
+    Sampled,
+    Scene,
+    SpeedProfile,
+    touching_centre,
+    touching_centres,
+)
 from fcw_ros.data.occluders import crossing_station, Obstacles, RoadFrame
 
 __all__ = [
@@ -142,7 +151,7 @@ def scenario_counts(count: int, mix: Mapping[str, float] = SCENARIO_MIX) -> dict
         raise ValueError(f'count must be >= 0, got {count}')
     total = sum(mix.values())
     quotas = {k: count * v / total for k, v in mix.items()}
-    counts = {k: int(math.floor(q)) for k, q in quotas.items()}
+    counts = {k: math.floor(q) for k, q in quotas.items()}
     left = count - sum(counts.values())
     order = sorted(mix, key=lambda k: -(quotas[k] - counts[k]))
     for k in order[:left]:
@@ -270,7 +279,7 @@ def _crossing_occluders(c: _Common, road: Path, from_side: float, kind: str
     # the far kerb of a two-lane road for a farside one
     kerb = -0.5 * w if from_side > 0 else 1.5 * w
     out = -1.0 if from_side > 0 else 1.0  # away from the car's lane
-    draws = {
+    draws: dict[str, Any] = {
         'gap': rng.uniform(0.3, 4.0), 'inset': rng.uniform(0.2, 0.6),
         'n_cars': int(rng.integers(1, 4)), 'downstream': rng.random() < 0.5,
         'lengths': rng.uniform(3.8, 4.8, size=4), 'widths': rng.uniform(1.7, 1.85, size=4),
