@@ -6,8 +6,8 @@ from __future__ import annotations
 
 from fcw_ros.io.cases import (
     CaseFormatError,
-    ErrorRecord,
     error_record,
+    ErrorRecord,
     iter_cases,
     load_cases,
     LoadResult,

@@ -13,13 +13,15 @@ from __future__ import annotations
 
 from collections.abc import Iterable, Iterator
 from concurrent.futures import ProcessPoolExecutor
+import contextlib
 from dataclasses import dataclass, field
 import gzip
+import io
 import json
 import os
 from pathlib import Path
 import re
-from typing import IO, Any
+from typing import Any
 import zlib
 
 from fcw_ros.core.case import Case, case_from_dict
@@ -143,7 +145,7 @@ def _line_error(path: str, line_no: int, reason: str, *, case_id: str = '?') -> 
     return CaseFormatError(path, reason, line=line_no, case_id=case_id)
 
 
-def _open_binary(path: str) -> IO[bytes]:
+def _open_binary(path: str) -> io.BufferedIOBase:
     try:
         if is_gzip(path):
             return gzip.open(path, 'rb')
@@ -286,6 +288,13 @@ def _parse_parallel(name: str, entries: list[tuple[int, bytes]], workers: int
     return parsed
 
 
+def _collect(result: LoadResult, item: Case | FcwError) -> None:
+    if isinstance(item, Case):
+        result.cases.append(item)
+    else:
+        result.errors.append(item)
+
+
 def load_cases(path: str | os.PathLike[str], *, strict: bool = False, workers: int = 1
                ) -> LoadResult:
     """Read a whole ``fcw-case/1`` file (``.jsonl`` or ``.jsonl.gz``).
@@ -302,7 +311,7 @@ def load_cases(path: str | os.PathLike[str], *, strict: bool = False, workers: i
     result = LoadResult(source=name)
     if workers <= 1 or strict:
         for item in iter_cases(name, strict=strict):
-            (result.cases if isinstance(item, Case) else result.errors).append(item)
+            _collect(result, item)
         return result
     entries: list[tuple[int, bytes]] = []
     tail: list[FcwError] = []
@@ -313,8 +322,7 @@ def load_cases(path: str | os.PathLike[str], *, strict: bool = False, workers: i
             entries.append(entry)
     seen: dict[str, int] = {}
     for line_no, parsed in _parse_parallel(name, entries, workers):
-        item = _check_duplicate(parsed, line_no, name, seen)
-        (result.cases if isinstance(item, Case) else result.errors).append(item)
+        _collect(result, _check_duplicate(parsed, line_no, name, seen))
     result.errors.extend(tail)
     return result
 
@@ -352,15 +360,13 @@ def write_cases(path: str | os.PathLike[str], cases: Iterable[Case]) -> int:
                 count = _write_lines(raw_handle, cases)
         os.replace(tmp_name, target)
     except BaseException:
-        try:
+        with contextlib.suppress(FileNotFoundError):
             os.unlink(tmp_name)
-        except FileNotFoundError:
-            pass
         raise
     return count
 
 
-def _write_lines(handle: IO[bytes], cases: Iterable[Case]) -> int:
+def _write_lines(handle: io.BufferedIOBase, cases: Iterable[Case]) -> int:
     count = 0
     for case in cases:
         handle.write(case_to_json(case).encode('utf-8'))

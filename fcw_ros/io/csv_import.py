@@ -24,8 +24,7 @@ import numpy as np
 from fcw_ros.core.case import CYCLIST_LENGTH, CYCLIST_WIDTH, SCENARIO_LABELS
 from fcw_ros.core.errors import CaseError, FcwError, FormatError
 from fcw_ros.io.cases import CaseFormatError, LoadResult
-from fcw_ros.io.impact import (ALIGN_MODES, AlignMode, assemble_case, RawTrack,
-                               speed_from_positions)
+from fcw_ros.io.impact import ALIGN_MODES, AlignMode, assemble_case, RawTrack, speed_from_positions
 
 __all__ = [
     'CASES_COLUMNS',
@@ -104,19 +103,16 @@ def read_table(path: PathLike, *, required: Sequence[str], optional: Sequence[st
     """
     name = os.fspath(path)
     try:
-        handle = open(name, newline='', encoding='utf-8-sig')
+        with open(name, newline='', encoding='utf-8-sig') as handle:
+            text = handle.read()
     except FileNotFoundError:
         raise FormatError(name, 'no such file') from None
     except IsADirectoryError:
         raise FormatError(name, 'is a directory, not a CSV file') from None
+    except UnicodeDecodeError as exc:
+        raise FormatError(name, f'not UTF-8 text ({exc.reason} at byte {exc.start})') from None
     except OSError as exc:
         raise FormatError(name, f'cannot read ({exc.strerror or exc})') from None
-    with handle:
-        try:
-            text = handle.read()
-        except UnicodeDecodeError as exc:
-            raise FormatError(name, f'not UTF-8 text ({exc.reason} at byte {exc.start})'
-                              ) from None
     first_line = text.split('\n', 1)[0]
     if not first_line.strip():
         raise FormatError(name, 'empty file: no header row', line=1)
@@ -129,13 +125,13 @@ def read_table(path: PathLike, *, required: Sequence[str], optional: Sequence[st
             wanted[accepted.strip().lower()] = canonical
     index: dict[str, int] = {}
     for position, raw_name in enumerate(header):
-        canonical = wanted.get(raw_name.strip().lower())
-        if canonical is None:
+        column = wanted.get(raw_name.strip().lower())
+        if column is None:
             continue
-        if canonical in index:
-            raise FormatError(name, f'column {canonical!r} appears twice in the header',
-                              line=1, field=canonical)
-        index[canonical] = position
+        if column in index:
+            raise FormatError(name, f'column {column!r} appears twice in the header',
+                              line=1, field=column)
+        index[column] = position
     for canonical in required:
         if canonical not in index:
             names = [canonical, *((aliases or {}).get(canonical, ()))]
@@ -229,7 +225,7 @@ def _positive(row: Row, column: str, path: str, case_id: str, *,
 def _case_rows(table: Table, errors: ErrorSink) -> Iterator[tuple[Row, str]]:
     """The rows of ``table`` with their case id. A row that does not fit the header rules out
     its case; a row without a case id is an error and is skipped."""
-    for error, bad_row in zip(table.errors, table.bad_rows):
+    for error, bad_row in zip(table.errors, table.bad_rows, strict=True):
         errors.add(error, bad_row.get('case_id') or None)
     for row in table.rows:
         case_id = row.get('case_id')
@@ -290,8 +286,8 @@ def _read_samples_table(path: PathLike, errors: ErrorSink, delimiter: str | None
                                       f'unknown participant {row.get("participant")!r} '
                                       f'(expected {" or ".join(PARTICIPANTS)})',
                                       line=row.line, case_id=case_id, field='participant')
-            values = tuple(parse_number(row, c, table.path, case_id=case_id)
-                           for c in ('t', 'x', 'y', 'yaw'))
+            t, x, y, yaw = (parse_number(row, c, table.path, case_id=case_id)
+                            for c in ('t', 'x', 'y', 'yaw'))
             speed = (parse_number(row, 'speed', table.path, case_id=case_id)
                      if has_speed else None)
             if speed is not None and speed < 0.0:
@@ -302,7 +298,7 @@ def _read_samples_table(path: PathLike, errors: ErrorSink, delimiter: str | None
             continue
         entry = samples.setdefault((case_id, participant), _Samples())
         entry.lines.append(row.line)
-        entry.values.append((*values, speed))
+        entry.values.append((t, x, y, yaw, speed))
     return table.path, has_speed, samples
 
 

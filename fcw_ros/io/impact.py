@@ -27,8 +27,16 @@ from typing import Any, Literal
 import numpy as np
 from numpy.typing import NDArray
 
-from fcw_ros.core.case import (Case, case_from_dict, DT, FloatArray, FORMAT, interp_yaw, Track,
-                               TRACK_FIELDS)
+from fcw_ros.core.case import (
+    Case,
+    case_from_dict,
+    DT,
+    FloatArray,
+    FORMAT,
+    interp_yaw,
+    Track,
+    TRACK_FIELDS,
+)
 from fcw_ros.core.errors import CaseError
 from fcw_ros.core.geometry import boxes_intersect
 
@@ -82,7 +90,7 @@ def speed_from_positions(t: FloatArray, x: FloatArray, y: FloatArray) -> FloatAr
     """
     if t.shape[0] < 2:
         raise ValueError('need at least 2 samples for a finite difference')
-    edge = 2 if t.shape[0] >= 3 else 1
+    edge: Literal[1, 2] = 2 if t.shape[0] >= 3 else 1
     vx = np.gradient(x, t, edge_order=edge)
     vy = np.gradient(y, t, edge_order=edge)
     return np.hypot(vx, vy)
@@ -171,10 +179,6 @@ def _bisect(t_free: float, t_touch: float, car: RawTrack, car_size: tuple[float,
     return t_touch
 
 
-class _ContactAtStart(Exception):
-    pass
-
-
 def first_contact_time(car: RawTrack, car_size: tuple[float, float],
                        cyclist: RawTrack, cyclist_size: tuple[float, float]) -> float | None:
     """Time of the first contact of the two boxes on the raw clock, or None if none.
@@ -192,7 +196,7 @@ def first_contact_time(car: RawTrack, car_size: tuple[float, float],
     end = min(float(car.t[-1]), float(cyclist.t[-1]))
     if end < start:
         return None
-    n_steps = int(math.floor((end - start) / DT + 1e-9))
+    n_steps = math.floor((end - start) / DT + 1e-9)
     scan = start + DT * np.arange(n_steps + 1, dtype=np.float64)
     if scan[-1] < end - 1e-12:
         scan = np.append(scan, end)
@@ -205,7 +209,7 @@ def first_contact_time(car: RawTrack, car_size: tuple[float, float],
     t_contact = _bisect(float(scan[first - 1]), float(scan[first]),
                         car, car_size, cyclist, cyclist_size)
     for _ in range(_MAX_REFINE):
-        n_before = int(math.floor((t_contact - start) / DT + 1e-6))
+        n_before = math.floor((t_contact - start) / DT + 1e-6)
         if n_before < 1:
             break
         grid_t = t_contact - DT * np.arange(n_before, 0, -1, dtype=np.float64)
@@ -258,7 +262,7 @@ def assemble_case(case_id: str, *, car: RawTrack, car_size: tuple[float, float],
     if align not in ALIGN_MODES:
         raise ValueError(f'align must be one of {ALIGN_MODES}, got {align!r}')
     for name, size in (('car', car_size), ('cyclist', cyclist_size)):
-        for key, value in zip(('length', 'width'), size):
+        for key, value in zip(('length', 'width'), size, strict=False):
             if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
                 raise CaseError(case_id, f'{name}.{key}', f'must be a number > 0, got {value!r}',
                                 source=source)

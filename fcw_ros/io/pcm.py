@@ -18,6 +18,7 @@ from __future__ import annotations
 
 from collections.abc import Iterator, Mapping, Sequence
 from dataclasses import dataclass, field
+import itertools
 import math
 import os
 from pathlib import Path
@@ -126,7 +127,7 @@ def _case_id(row: Row, path: str, errors: ErrorSink | None, prefix: str) -> str 
 def _case_rows(table: Table, errors: ErrorSink, prefix: str) -> Iterator[tuple[Row, str]]:
     """The rows of ``table`` with their case id. A row that does not fit the header rules out
     its case; a row without a case number is an error and is skipped."""
-    for error, row in zip(table.errors, table.bad_rows):
+    for error, row in zip(table.errors, table.bad_rows, strict=True):
         errors.add(error, _case_id(row, table.path, None, prefix))
     for row in table.rows:
         case_id = _case_id(row, table.path, errors, prefix)
@@ -210,7 +211,7 @@ def _line_polygons(points: list[tuple[float, float]], view_lines: ViewLines,
     if view_lines == 'outline' and len(distinct) >= 3:
         return [[list(p) for p in points]]
     walls = []
-    for start, end in zip(points[:-1], points[1:]):
+    for start, end in itertools.pairwise(points):
         if start == end:
             continue
         # square caps: each wall runs thickness / 2 past its ends, so that the walls of
@@ -246,13 +247,13 @@ def _read_view_objects(path: str, errors: ErrorSink, prefix: str, decimal: str,
     out: dict[str, list[dict[str, Any]]] = {}
     for case_id, by_line in lines.items():
         for line_no in sorted(by_line):
-            points = [by_line[line_no][k] for k in sorted(by_line[line_no])]
-            if len(points) < 2:
+            line_points = [by_line[line_no][k] for k in sorted(by_line[line_no])]
+            if len(line_points) < 2:
                 errors.add(CaseFormatError(path, f'line {line_no} has only one point',
                                            line=first_line[(case_id, line_no)],
                                            case_id=case_id, field='POINTNO'), case_id)
                 continue
-            polygons = _line_polygons(points, view_lines, thickness)
+            polygons = _line_polygons(line_points, view_lines, thickness)
             for k, polygon in enumerate(polygons):
                 suffix = '' if len(polygons) == 1 else f'.{k + 1}'
                 out.setdefault(case_id, []).append({

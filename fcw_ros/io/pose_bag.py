@@ -19,8 +19,8 @@ from collections.abc import Mapping, Sequence
 import json
 import math
 import os
-import re
 from pathlib import Path
+import re
 from typing import Any, Literal
 
 import numpy as np
@@ -30,8 +30,7 @@ from fcw_ros.core.case import Case, CYCLIST_LENGTH, CYCLIST_WIDTH
 from fcw_ros.core.errors import CaseError, FcwError, FormatError
 from fcw_ros.io.cases import LoadResult
 from fcw_ros.io.csv_import import read_occluder_rows
-from fcw_ros.io.impact import (ALIGN_MODES, AlignMode, assemble_case, RawTrack,
-                               speed_from_positions)
+from fcw_ros.io.impact import ALIGN_MODES, AlignMode, assemble_case, RawTrack, speed_from_positions
 
 __all__ = [
     'CUSTOM_PREFIX',
@@ -58,7 +57,7 @@ _ADD, _DELETE, _DELETEALL = 0, 2, 3
 
 
 def _typestore() -> Any:
-    from rosbags.typesys import get_typestore, Stores
+    from rosbags.typesys import get_typestore, Stores  # noqa: PLC0415 (loaded on use)
     return get_typestore(Stores.ROS2_JAZZY)
 
 
@@ -214,7 +213,7 @@ def load_pose_bag(path: PathLike, *, car_topic: str = DEFAULT_CAR_TOPIC,
     :returns: a :class:`LoadResult` with the case, or with the error that rejects it
     :raises FormatError: the bag cannot be opened
     """
-    from rosbags.highlevel import AnyReader, AnyReaderError
+    from rosbags.highlevel import AnyReader, AnyReaderError  # noqa: PLC0415 (loaded on use)
 
     if align not in ALIGN_MODES:
         raise ValueError(f'align must be one of {ALIGN_MODES}, got {align!r}')
@@ -250,7 +249,7 @@ def load_pose_bag(path: PathLike, *, car_topic: str = DEFAULT_CAR_TOPIC,
                                       field=occluder_topic)
                 wanted.append(marker_conn)
             for conn, log_ns, raw in reader.messages(connections=wanted):
-                msg = reader.deserialize(raw, conn.msgtype)
+                msg: Any = reader.deserialize(raw, conn.msgtype)
                 if conn.topic in stamps:
                     stamps[conn.topic].append(_stamp_ns(msg.header.stamp) if clock == 'header'
                                               else int(log_ns))
@@ -322,7 +321,7 @@ def load_pose_bag(path: PathLike, *, car_topic: str = DEFAULT_CAR_TOPIC,
         brake = param(original_brake_time, 'original_brake_time', None)
         case = assemble_case(
             cid, car=tracks['car'], car_size=tuple(car_size),  # type: ignore[arg-type]
-            cyclist=tracks['cyclist'], cyclist_size=tuple(cyclist_size),  # type: ignore
+            cyclist=tracks['cyclist'], cyclist_size=tuple(cyclist_size),  # type: ignore[arg-type]
             occluders=occluders, scenario=str(param(scenario, 'scenario', 'UNKNOWN')),
             weight=float(param(weight, 'weight', 1.0)),
             original_brake_time=None if brake is None else float(brake) - origin / _NS,
@@ -374,7 +373,7 @@ def write_pose_bag(path: PathLike, case: Case, *, car_topic: str = DEFAULT_CAR_T
     :param metadata: write the ``fcw.*`` custom data
     :returns: the bag directory
     """
-    from rosbags.rosbag2 import StoragePlugin, Writer
+    from rosbags.rosbag2 import StoragePlugin, Writer  # noqa: PLC0415 (loaded on use)
 
     if stride < 1:
         raise ValueError(f'stride must be >= 1, got {stride}')
@@ -391,7 +390,7 @@ def write_pose_bag(path: PathLike, case: Case, *, car_topic: str = DEFAULT_CAR_T
         indices.append(len(t) - 1)
 
     def stamp_of(k: int) -> int:
-        return start_ns + int(round((float(t[k]) - float(t[0])) * _NS))
+        return start_ns + round((float(t[k]) - float(t[0])) * _NS)
 
     def header(stamp: int) -> Any:
         return header_t(time_t(stamp // _NS, stamp % _NS), frame_id)

@@ -173,8 +173,14 @@ what :func:`fcw_ros.io.pose_bag.write_pose_bag` writes (``fcw.case_id`` and the 
 # --------------------------------------------------------------------------- writing
 
 def _qos() -> Any:
-    from rosbags.interfaces import (Qos, QosDurability, QosHistory,  # noqa: PLC0415
-                                    QosLiveliness, QosReliability, QosTime)
+    from rosbags.interfaces import (  # noqa: PLC0415
+        Qos,
+        QosDurability,
+        QosHistory,
+        QosLiveliness,
+        QosReliability,
+        QosTime,
+    )
 
     zero = QosTime(0, 0)
     return Qos(QosHistory.KEEP_LAST, 1000, QosReliability.RELIABLE, QosDurability.VOLATILE,
@@ -203,11 +209,19 @@ def write_scenario_mcap(path: PathLike, cases: Sequence[Case], *, source: str,
     :raises FormatError: when ``path`` does not end in ``.mcap``
     """
     from rclpy.serialization import serialize_message  # noqa: PLC0415 (rclpy only here)
-    from rosbags.rosbag2 import (CompressionFormat, CompressionMode,  # noqa: PLC0415
-                                 StoragePlugin, Writer)
+    from rosbags.rosbag2 import (  # noqa: PLC0415
+        CompressionFormat,
+        CompressionMode,
+        StoragePlugin,
+        Writer,
+    )
 
-    from fcw_ros.io.bag import BAG_VERSION, fcw_typestore, FCW_TOPICS  # noqa: PLC0415
-    from fcw_ros.io.bag import SCENARIO_TOPIC  # noqa: PLC0415
+    from fcw_ros.io.bag import (  # noqa: PLC0415
+        BAG_VERSION,
+        FCW_TOPICS,
+        fcw_typestore,
+        SCENARIO_TOPIC,
+    )
     from fcw_ros.io.messages import case_to_scenario  # noqa: PLC0415
 
     target = Path(path)
@@ -320,7 +334,7 @@ def bag_custom_data(path: PathLike) -> dict[str, str]:
         info = info.get('rosbag2_bagfile_information', info)
     except FileNotFoundError:
         raise FormatError(str(path), 'no such bag') from None
-    except Exception as exc:  # noqa: BLE001 - any reader failure becomes a FormatError
+    except Exception as exc:  # any reader failure becomes a FormatError
         raise FormatError(str(path), f'cannot read the bag metadata: {exc}') from exc
     return {str(k): str(v) for k, v in (info.get('custom_data') or {}).items()}
 
@@ -341,7 +355,7 @@ def bag_contents(path: PathLike) -> Iterator[tuple[str, str, int, bytes]]:
                 yield conn.topic, conn.msgtype, int(timestamp), bytes(data)
     except FileNotFoundError:
         raise FormatError(str(path), 'no such bag') from None
-    except Exception as exc:  # noqa: BLE001
+    except Exception as exc:  # any reader failure becomes a FormatError
         raise FormatError(str(path), f'cannot read bag: {exc}') from exc
 
 
@@ -373,7 +387,7 @@ def compare_bags(expected: PathLike, actual: PathLike) -> list[str]:
     want, got = list(bag_contents(expected)), list(bag_contents(actual))
     if len(want) != len(got):
         problems.append(f'{actual}: {len(got)} messages, expected {len(want)}')
-    for n, (a, b) in enumerate(zip(want, got)):
+    for n, (a, b) in enumerate(zip(want, got, strict=False)):
         if a != b:
             what = 'topic/type' if a[:2] != b[:2] else 'stamp' if a[2] != b[2] else 'data'
             problems.append(f'{actual}: message {n} ({a[0]}) differs in its {what}')
