@@ -155,7 +155,7 @@ def euro_ncap_runs(outcomes: Iterable[OutcomeRecord], *,
     trigger = usable[0] if usable else triggers[-1]
     used = [r for r in selected if _close(r.trigger_ttc_s, trigger)]
     n_runs: dict[str, int] = {}
-    for case_id, test in test_of.items():
+    for test in test_of.values():
         if test is not None:
             n_runs[test] = n_runs.get(test, 0) + 1
     tests = sorted(n_runs, key=_test_rank)
@@ -169,11 +169,11 @@ def euro_ncap_runs(outcomes: Iterable[OutcomeRecord], *,
         key = (row.case_id, row.fov_deg)
         if key in warning_of:
             first = warning_of[key]
-            if (first is None) != (row.warning_time_s is None) or (
-                    first is not None and row.warning_time_s is not None
-                    and not _close(first, row.warning_time_s)):
-                if key not in result.inconsistent:
-                    result.inconsistent.append(key)
+            differs = (first is None) != (row.warning_time_s is None) or (
+                first is not None and row.warning_time_s is not None
+                and not _close(first, row.warning_time_s))
+            if differs and key not in result.inconsistent:
+                result.inconsistent.append(key)
         else:
             warning_of[key] = row.warning_time_s
         counts = result.outcomes.setdefault(

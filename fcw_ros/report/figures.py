@@ -11,12 +11,14 @@ PNG of a fixed pixel size (see the ``*_size`` functions) in the style of
 from __future__ import annotations
 
 from collections.abc import Sequence
+import itertools
 import math
 from pathlib import Path
 
 from matplotlib.artist import Artist
 from matplotlib.axes import Axes
 from matplotlib.figure import Figure
+from matplotlib.layout_engine import ConstrainedLayoutEngine, TightLayoutEngine
 from matplotlib.lines import Line2D
 from matplotlib.patches import Patch
 import numpy as np
@@ -47,7 +49,7 @@ def _scaled(width: float, height: float, dpi: int) -> tuple[int, int]:
     """Pixel size at ``dpi`` of a figure laid out as ``width`` x ``height`` px at
     :data:`~fcw_ros.report.style.REPORT_DPI` (text and lines keep their proportions)."""
     factor = dpi / style.REPORT_DPI
-    return int(round(width * factor)), int(round(height * factor))
+    return round(width * factor), round(height * factor)
 
 
 def scatter_size(dpi: int = style.REPORT_DPI) -> tuple[int, int]:
@@ -79,7 +81,7 @@ def _footer(fig: Figure, source: str | None) -> None:
         return
     strip = FOOTER_PX / (fig.get_figheight() * style.REPORT_DPI)
     engine = fig.get_layout_engine()
-    if engine is not None:
+    if isinstance(engine, (ConstrainedLayoutEngine, TightLayoutEngine)):
         engine.set(rect=(0.0, strip, 1.0, 1.0 - strip))
     fig.text(0.01, 0.004, f'data: {source}', fontsize=7.5, color='#555555', ha='left',
              va='bottom')
@@ -145,7 +147,7 @@ def draw_scatter(table: SummaryTable, group: str, *, dpi: int = style.REPORT_DPI
                         alpha=0.35, linewidth=1.0, zorder=2)
                 max_mitigated = max([max_mitigated] + [p[1] for p in pts])
                 drawn += [(p[0], p[1]) for p in pts]
-                for a, b in zip(pts, pts[1:]):  # the joining lines, for the label spots
+                for a, b in itertools.pairwise(pts):  # the joining lines, for the label spots
                     drawn += [(a[0] + f * (b[0] - a[0]), a[1] + f * (b[1] - a[1]))
                               for f in np.linspace(0.1, 0.9, 9)]
                 ax.scatter([p[0] for p in pts], [p[1] for p in pts], s=area,
@@ -407,8 +409,8 @@ def draw_speed_reduction(outcomes: Sequence[OutcomeRecord], *, dpi: int = style.
             ax.set_xlim(0.0, 1.0)
         ax.set_xlabel('impact-speed reduction (m/s)')
         ax.set_ylabel('scenario (mitigated simulations)')
-        secondary = ax.secondary_xaxis('top', functions=(lambda v: v * MPS_TO_KMH,
-                                                         lambda v: v / MPS_TO_KMH))
+        secondary = ax.secondary_xaxis('top', functions=(lambda v: np.multiply(v, MPS_TO_KMH),
+                                                         lambda v: np.divide(v, MPS_TO_KMH)))
         secondary.set_xlabel('impact-speed reduction (km/h)')
         ax.set_title('Impact-speed reduction of mitigated cases, all parameter combinations '
                      'pooled\n(box: weighted quartiles, whiskers: 5th-95th percentile, '
@@ -457,7 +459,7 @@ def draw_criterion(runs: EuroNcapRuns, *, dpi: int = style.REPORT_DPI,
                 heights.append(100.0 * share)
             ax.bar(xs, heights, width=width * 0.92, color=style.fov_colour(j),
                    label=f'FOV {style.fmt_value(fov)}\N{DEGREE SIGN}', zorder=3)
-            for x, h in zip(xs, heights):
+            for x, h in zip(xs, heights, strict=True):
                 ax.text(x, h + 1.5, f'{h:.0f}', ha='center', va='bottom', fontsize=7.5,
                         color='#333333', zorder=4)
         ax.set_xticks(range(len(runs.tests)),

@@ -195,7 +195,7 @@ class SceneState:
 
 
 def _grid_index(case: Case, t: float) -> int | None:
-    index = int(round((t - float(case.t[0])) / DT))
+    index = round((t - float(case.t[0])) / DT)
     if 0 <= index < case.n_samples and abs(float(case.t[index]) - t) <= 1e-6:
         return index
     return None
@@ -213,11 +213,7 @@ def scene_state(sim: Simulation, t: float, *, counterfactual: bool) -> SceneStat
     braking = counterfactual and sim.braking
     t_eff = float(t)
     frozen = False
-    crash = None
-    if braking:
-        crash = sim.counterfactual_impact_s
-    else:
-        crash = 0.0
+    crash = sim.counterfactual_impact_s if braking else 0.0
     if crash is not None and t_eff >= crash:
         t_eff, frozen = crash, True
     onset = sim.brake.brake_time_s if braking else None
@@ -264,7 +260,7 @@ def frame_times(start: float, end: float, step: float) -> list[float]:
     ``t = 0`` always among them when inside the span."""
     if not step > 0.0:
         raise ParameterError('frame_step_s', f'must be > 0, got {step}')
-    n = int(math.floor((end - start) / step + 1e-9))
+    n = math.floor((end - start) / step + 1e-9)
     times = [round(start + i * step, 2) for i in range(n + 1)]
     if start <= 0.0 <= end and 0.0 not in times:
         times.append(0.0)

@@ -64,7 +64,7 @@ class RenderError(FcwError):
 
 def _scaled(width: float, height: float, dpi: int) -> tuple[int, int]:
     factor = dpi / style.REPORT_DPI
-    return int(round(width * factor)), int(round(height * factor))
+    return round(width * factor), round(height * factor)
 
 
 def strip_size(dpi: int = style.REPORT_DPI) -> tuple[int, int]:
@@ -308,7 +308,7 @@ def render_animation(sim: Simulation, path: Path | str, *, dpi: int = style.REPO
         _legend(fig, sim)
 
         def frame(t: float) -> None:
-            for panel, kind in zip(panels, ('original', 'with FCW')):
+            for panel, kind in zip(panels, ('original', 'with FCW'), strict=True):
                 panel.update(scene_state(sim, t, counterfactual=panel.counterfactual))
                 panel.ax.set_title(f'{kind}\n{time_label(t)}', fontsize=8.5)
 
@@ -354,7 +354,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``render`` executable."""
     parser = argparse.ArgumentParser(
         prog='render', description="Bird's-eye pictures of one case at one FCW parameter "
-                                   'combination (PNG strip like the paper\'s Figure 3, '
+                                   "combination (PNG strip like the paper's Figure 3, "
                                    'animated GIF or MP4, viewer MCAP).')
     parser.add_argument('--case', required=True, help='case id')
     parser.add_argument('--fov', type=float, required=True, help='FOV half-angle (deg)')

@@ -13,7 +13,7 @@ from __future__ import annotations
 import argparse
 from collections.abc import Sequence
 from dataclasses import dataclass, field
-from datetime import datetime, timezone
+from datetime import datetime, UTC
 from pathlib import Path
 import sys
 
@@ -22,8 +22,7 @@ from fcw_ros.core.case import DT
 from fcw_ros.core.errors import FcwError, FormatError
 from fcw_ros.core.evaluate import OutcomeRecord
 from fcw_ros.core.results import read_outcomes_csv, read_summary_csv, SummaryRow
-from fcw_ros.report import euro_ncap as encap
-from fcw_ros.report import figures, style
+from fcw_ros.report import euro_ncap as encap, figures, style
 from fcw_ros.report.document import (
     BulletList,
     Document,
@@ -108,7 +107,8 @@ def parameter_effects(table: SummaryTable, group: str) -> dict[str, float | None
         deltas = []
         for a in others[0]:
             for b in others[1]:
-                def at(value: float, a: float = a, b: float = b) -> SummaryRow | None:
+                def at(value: float, a: float = a, b: float = b,
+                       position: int = position) -> SummaryRow | None:
                     combo = [a, b]
                     combo.insert(position, value)
                     return table.get(group, combo)
@@ -179,11 +179,11 @@ def build_document(table: SummaryTable, outcomes: Sequence[OutcomeRecord] | None
     if run.versions:
         facts.append('versions: ' + ', '.join(f'{k} {v}' for k, v in run.versions.items()))
     facts.append(f'report: fcw_ros {fcw_ros.__version__}, '
-                 f'{datetime.now(timezone.utc).strftime("%Y-%m-%d %H:%M UTC")}')
+                 f'{datetime.now(UTC).strftime("%Y-%m-%d %H:%M UTC")}')
     doc.add(BulletList(facts))
     doc.add(Para(f'Numbers marked "paper" are the published results of {PAPER_LABEL}; '
                  'they are shown only beside the same parameter combination of this run. '
-                 'The paper\'s cases are not public, so agreement is not expected unless '
+                 "The paper's cases are not public, so agreement is not expected unless "
                  'this run used the same cases.', 'small'))
 
     # -- at a glance ---------------------------------------------------------------------
@@ -248,8 +248,8 @@ def build_document(table: SummaryTable, outcomes: Sequence[OutcomeRecord] | None
                       'shrinks as the FOV widens, so coinciding points show as concentric '
                       'rings); marker: FCW trigger TTC; fill: reaction time (darker = '
                       'faster). The no-effect rate is 100 % minus avoided minus mitigated '
-                      '(grey dotted lines). Stars: the paper\'s published results, joined by '
-                      'a black dotted line to this run\'s point of the same combination.'))
+                      "(grey dotted lines). Stars: the paper's published results, joined by "
+                      "a black dotted line to this run's point of the same combination."))
     rows = []
     for combo, (p_avoided, p_mitigated) in PAPER_ALL_POINTS.items():
         entry = table.get('ALL', combo)
@@ -274,7 +274,7 @@ def build_document(table: SummaryTable, outcomes: Sequence[OutcomeRecord] | None
     # -- table 1 ---------------------------------------------------------------------------
     doc.add(Heading(1, 'Best combinations (paper Table 1)'))
     scen = [s for s in table.scenarios]
-    header = ['', 'rate'] + scen
+    header = ['', 'rate', *scen]
     rows = []
     best_row = ['this run: best combination', 'FOV / FCW / DR']
     avoided_row = ['this run: best combination', 'avoided %']
@@ -310,9 +310,9 @@ def build_document(table: SummaryTable, outcomes: Sequence[OutcomeRecord] | None
                         + [pct(e.mitigated_rate) if e else '-' for e in entries])
         lowest = []
         for i in range(len(scen)):
-            values = [entries[i].avoided_rate for _, entries in fov50 if entries[i] is not None]
+            values = [row.avoided_rate for _, entries in fov50 if (row := entries[i]) is not None]
             lowest.append(pct(min(values)) if values else '-')
-        rows.append(['this run: lowest over FCW triggers', 'avoided %'] + lowest)
+        rows.append(['this run: lowest over FCW triggers', 'avoided %', *lowest])
         rows.append(['paper: all FCW triggers', 'avoided %']
                     + [_paper_pct(PAPER_FOV50_DR09[s][0]) if s in PAPER_FOV50_DR09 else '-'
                        for s in scen])
@@ -338,7 +338,7 @@ def build_document(table: SummaryTable, outcomes: Sequence[OutcomeRecord] | None
                      f'{p_mitig[0]:.0f} - {p_mitig[1]:.0f}' if p_mitig else '-'])
     doc.add(Table(['scenario', 'avoided % (min - max)', 'paper avoided %',
                    'mitigated % (min - max)', 'paper mitigated %'], rows,
-                  caption='Ranges over the whole grid (the paper\'s over its 36 combinations)',
+                  caption="Ranges over the whole grid (the paper's over its 36 combinations)",
                   left=(0,)))
 
     # -- heatmaps --------------------------------------------------------------------------
@@ -424,12 +424,12 @@ def _euro_ncap_section(doc: Document, runs: encap.EuroNcapRuns,
                   + ', '.join(style.fmt_value(t) for t in runs.triggers) + ' s)')
     else:
         chosen = f'rows of FCW trigger {trigger} s'
-    doc.add(Para(f'The protocol\'s FCW criterion is a warning at a time to collision (TTC) of '
+    doc.add(Para(f"The protocol's FCW criterion is a warning at a time to collision (TTC) of "
                  f'{criterion} s or more. A run meets it when its warning_time_s in '
                  f'outcomes.csv is at most -{criterion} s (within dt/2 = {0.5 * DT:g} s; a run '
                  f'without warning does not meet it). Used: {chosen}. The warning does not '
                  'depend on the reaction time, so each run counts once per FOV; shares are of '
-                 'runs (unweighted). The runs of the protocol\'s FCW speed range are '
+                 "runs (unweighted). The runs of the protocol's FCW speed range are "
                  'CBLA-FCW; the criterion is applied to every test here to compare the '
                  'sensor geometries.'))
     if 'fcw_criterion' in figure_paths:

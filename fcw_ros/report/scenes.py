@@ -25,6 +25,7 @@ from __future__ import annotations
 
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field
+import itertools
 import json
 import math
 from pathlib import Path
@@ -152,10 +153,10 @@ class _Messages:
                pose: Any | None = None, scale: tuple[float, float, float] = (1.0, 1.0, 1.0),
                colour: Any | None = None, points: Sequence[tuple[float, float, float]] = (),
                text: str = '', action: int | None = None) -> Any:
-        M = self.Marker
-        return M(
+        marker_cls = self.Marker
+        return marker_cls(
             header=self.header(stamp_ns), ns=ns, id=marker_id, type=marker_type,
-            action=M.ADD if action is None else action,
+            action=marker_cls.ADD if action is None else action,
             pose=pose if pose is not None else self.pose(0.0, 0.0, 0.0, 0.0),
             scale=self.Vector3(x=float(scale[0]), y=float(scale[1]), z=float(scale[2])),
             color=colour if colour is not None else self.colour('#FFFFFF'),
@@ -178,7 +179,7 @@ def _cone_triangles(state: SceneState, fov_deg: float, range_m: float
            for a in angles]
     apex = (state.sensor_x, state.sensor_y, 0.03)
     triangles = []
-    for a, b in zip(rim[:-1], rim[1:]):
+    for a, b in itertools.pairwise(rim):
         triangles += [apex, a, b]
     return triangles, [apex, *rim, apex]
 
@@ -198,21 +199,21 @@ def _scene_markers(msgs: _Messages, sim: Simulation, t: float, stamp_ns: int, *,
                    static: bool = True) -> tuple[list[Any], SceneState, SceneState]:
     """The markers of one step; ``static`` adds the occluders and paths."""
     case = sim.case
-    M = msgs.Marker
+    marker_cls = msgs.Marker
     original = scene_state(sim, t, counterfactual=False)
     with_fcw = scene_state(sim, t, counterfactual=True)
     markers = [
-        msgs.marker(stamp_ns, NS_CAR, 0, M.CUBE,
+        msgs.marker(stamp_ns, NS_CAR, 0, marker_cls.CUBE,
                     pose=msgs.pose(original.car_x, original.car_y, 0.5 * CAR_HEIGHT,
                                    original.car_yaw),
                     scale=(case.car.length, case.car.width, CAR_HEIGHT),
                     colour=msgs.colour(style.CAR_COLOUR, 0.45)),
-        msgs.marker(stamp_ns, NS_CAR_CF, 0, M.CUBE,
+        msgs.marker(stamp_ns, NS_CAR_CF, 0, marker_cls.CUBE,
                     pose=msgs.pose(with_fcw.car_x, with_fcw.car_y, 0.5 * CAR_HEIGHT,
                                    with_fcw.car_yaw),
                     scale=(case.car.length, case.car.width, CAR_HEIGHT),
                     colour=msgs.colour(style.CAR_CF_COLOUR, 0.9)),
-        msgs.marker(stamp_ns, NS_CYCLIST, 0, M.CUBE,
+        msgs.marker(stamp_ns, NS_CYCLIST, 0, marker_cls.CUBE,
                     pose=msgs.pose(original.cyc_x, original.cyc_y, 0.5 * CYCLIST_HEIGHT,
                                    original.cyc_yaw),
                     scale=(case.cyclist.length, case.cyclist.width, CYCLIST_HEIGHT),
@@ -220,31 +221,32 @@ def _scene_markers(msgs: _Messages, sim: Simulation, t: float, stamp_ns: int, *,
     ]
     # The sensor of the method looks from the original car (SPEC 2).
     fill, edge = _cone_triangles(original, sim.sensor.fov_deg, sim.sensor.range_m)
-    markers.append(msgs.marker(stamp_ns, NS_CONE, 0, M.TRIANGLE_LIST, points=fill,
+    markers.append(msgs.marker(stamp_ns, NS_CONE, 0, marker_cls.TRIANGLE_LIST, points=fill,
                                colour=msgs.colour(style.CONE_COLOUR, 0.3)))
-    markers.append(msgs.marker(stamp_ns, NS_CONE_EDGE, 0, M.LINE_STRIP, points=edge,
+    markers.append(msgs.marker(stamp_ns, NS_CONE_EDGE, 0, marker_cls.LINE_STRIP, points=edge,
                                scale=(0.08, 0.0, 0.0), colour=msgs.colour('#C9A227', 0.9)))
     sight_colour = (style.SIGHT_BLOCKED_COLOUR if original.occluded
                     else style.SIGHT_VISIBLE_COLOUR)
     markers.append(msgs.marker(
-        stamp_ns, NS_SIGHT, 0, M.LINE_LIST,
+        stamp_ns, NS_SIGHT, 0, marker_cls.LINE_LIST,
         points=[(original.sensor_x, original.sensor_y, 1.0), (original.cyc_x, original.cyc_y,
                                                               1.0)],
         scale=(0.15 if original.detected else 0.06, 0.0, 0.0),
         colour=msgs.colour(sight_colour, 1.0)))
     for i, occluder in enumerate(case.occluders if static else ()):
-        markers.append(msgs.marker(stamp_ns, NS_OCCLUDERS, i, M.TRIANGLE_LIST,
+        markers.append(msgs.marker(stamp_ns, NS_OCCLUDERS, i, marker_cls.TRIANGLE_LIST,
                                    points=_polygon_triangles(occluder.polygon, OCCLUDER_HEIGHT),
                                    colour=msgs.colour(style.OCCLUDER_COLOUR, 0.9)))
         ring = [(float(x), float(y), OCCLUDER_HEIGHT) for x, y in occluder.polygon]
-        markers.append(msgs.marker(stamp_ns, NS_OCCLUDER_EDGES, i, M.LINE_STRIP,
+        markers.append(msgs.marker(stamp_ns, NS_OCCLUDER_EDGES, i, marker_cls.LINE_STRIP,
                                    points=[*ring, ring[0]], scale=(0.06, 0.0, 0.0),
                                    colour=msgs.colour('#555555', 1.0)))
     for i, track in enumerate((case.car.track, case.cyclist.track) if static else ()):
         step = max(1, track.t.shape[0] // 100)
-        points = [(float(x), float(y), 0.01) for x, y in zip(track.x[::step], track.y[::step])]
+        points = [(float(x), float(y), 0.01)
+                  for x, y in zip(track.x[::step], track.y[::step], strict=True)]
         points.append((float(track.x[-1]), float(track.y[-1]), 0.01))
-        markers.append(msgs.marker(stamp_ns, NS_PATHS, i, M.LINE_STRIP, points=points,
+        markers.append(msgs.marker(stamp_ns, NS_PATHS, i, marker_cls.LINE_STRIP, points=points,
                                    scale=(0.05, 0.0, 0.0),
                                    colour=msgs.colour(style.PATH_COLOUR, 0.9)))
     ttc = f', TTC {-t:.2f} s' if t < 0.0 else ''
@@ -252,7 +254,7 @@ def _scene_markers(msgs: _Messages, sim: Simulation, t: float, stamp_ns: int, *,
              f'FOV {style.fmt_value(sim.sensor.fov_deg)} deg, FCW '
              f'{style.fmt_value(sim.trigger_ttc_s)} s, DR {style.fmt_value(sim.reaction_s)} s: '
              f'{outcome_text(sim)}')
-    markers.append(msgs.marker(stamp_ns, NS_LABEL, 0, M.TEXT_VIEW_FACING,
+    markers.append(msgs.marker(stamp_ns, NS_LABEL, 0, marker_cls.TEXT_VIEW_FACING,
                                pose=msgs.pose(original.cyc_x, original.cyc_y, 4.0, 0.0),
                                scale=(0.0, 0.0, 0.8), colour=msgs.colour('#FFFFFF', 1.0),
                                text=label))
@@ -326,7 +328,7 @@ def write_simulations_bag(path: Path | str, simulations: Iterable[Simulation], *
                                 action=msgs.Marker.DELETEALL)
             stamp_ns = first_ns
             for i, t in enumerate(times):
-                stamp_ns = first_ns + int(round((t - start) * 1e9))
+                stamp_ns = first_ns + round((t - start) * 1e9)
                 markers, original, with_fcw = _scene_markers(
                     msgs, sim, t, stamp_ns, static=i % STATIC_EVERY == 0)
                 if i == 0:
@@ -341,7 +343,7 @@ def write_simulations_bag(path: Path | str, simulations: Iterable[Simulation], *
                     stamp_ns, original.cyc_x, original.cyc_y, original.cyc_yaw))
             result.case_ids.append(sim.case.case_id)
             result.segments.append((sim.case.case_id, first_ns, stamp_ns))
-            offset_ns = stamp_ns + int(round(CASE_GAP_S * 1e9))
+            offset_ns = stamp_ns + round(CASE_GAP_S * 1e9)
     return result
 
 

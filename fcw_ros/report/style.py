@@ -15,10 +15,12 @@ from __future__ import annotations
 from collections.abc import Iterator, Sequence
 import contextlib
 from pathlib import Path
+from typing import Any
 
 import matplotlib
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
+from matplotlib.typing import RcKeyType
 
 #: Colour of each FOV, in the order of the sorted FOV values of the grid.
 FOV_COLOURS = ('#0072B2', '#E69F00', '#009E73', '#CC79A7', '#D55E00', '#56B4E9', '#F0E442')
@@ -49,7 +51,7 @@ HEATMAP_CMAP = 'viridis'
 #: Default resolution of report figures (dots per inch).
 REPORT_DPI = 110
 
-RC = {
+RC: dict[RcKeyType, Any] = {
     'font.size': 10.0,
     'axes.titlesize': 11.0,
     'axes.labelsize': 10.0,
@@ -79,7 +81,7 @@ def hex_to_rgb(colour: str) -> tuple[int, int, int]:
 
 def rgb_to_hex(rgb: Sequence[float]) -> str:
     """An (r, g, b) of 0-255 values as ``'#rrggbb'``."""
-    return '#' + ''.join(f'{int(round(c)):02x}' for c in rgb[:3])
+    return '#' + ''.join(f'{round(c):02x}' for c in rgb[:3])
 
 
 def lighten(colour: str, amount: float) -> str:
