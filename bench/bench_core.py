@@ -32,21 +32,21 @@ from typing import Any
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from fcw_ros.core.case import Case  # noqa: E402
-from fcw_ros.core.evaluate import evaluate_case, run_sweep  # noqa: E402
-from fcw_ros.core.params import PAPER_GRID  # noqa: E402
-from fcw_ros.core.reference import reference_sweep  # noqa: E402
-from fcw_ros.core.testing import generate_cases  # noqa: E402
+from fcw_ros.core.case import Case
+from fcw_ros.core.evaluate import evaluate_case, run_sweep
+from fcw_ros.core.params import PAPER_GRID
+from fcw_ros.core.reference import reference_sweep
+from fcw_ros.core.testing import generate_cases
+from fcw_ros.data.generate import iter_cases
+from fcw_ros.io.cases import load_cases
 
 
 def _load(args: argparse.Namespace) -> tuple[list[Case], str]:
     if args.population != 'generated' and not args.cases:
-        from fcw_ros.data.generate import iter_cases
         seed = None if args.seed_given is None else args.seed_given
         return (list(iter_cases(args.population, args.n, seed)),
                 f'fcw_ros.data population {args.population!r}')
     if args.cases:
-        from fcw_ros.io.cases import load_cases
         result = load_cases(args.cases)
         if result.errors:
             print(f'{len(result.errors)} bad lines skipped in {args.cases}', file=sys.stderr)
@@ -106,7 +106,7 @@ def main(argv: list[str] | None = None) -> int:
     t0 = time.perf_counter()
     ref_sub = reference_sweep(subset, grid)
     ref_sub_s = time.perf_counter() - t0
-    disagree = sum(1 for a, b in zip(core_sub, ref_sub)
+    disagree = sum(1 for a, b in zip(core_sub, ref_sub, strict=True)
                    if (a.outcome, a.reason) != (b.outcome, b.reason)
                    or abs(a.impact_speed_mps - b.impact_speed_mps) > 0.01)
     n_sub = len(core_sub)

@@ -78,7 +78,7 @@ def l_state(t: float) -> dict[str, float]:
 
 
 def times(start: float, stop: float, step: float) -> list[float]:
-    n = int(round((stop - start) / step))
+    n = round((stop - start) / step)
     return [round(start + i * step, 9) for i in range(n + 1)]
 
 
@@ -179,8 +179,9 @@ BAG_START_NS = 1_000_000_000_000  # stamp of the first pose (1000 s of sim time)
 
 def make_bag(out: Path) -> None:
     sys.path.insert(0, str(HERE.parent))
-    from fcw_ros.io.csv_import import load_csv_cases
-    from fcw_ros.io.pose_bag import write_pose_bag
+    # imported after the sys.path insert, so that the script runs from a source checkout
+    from fcw_ros.io.csv_import import load_csv_cases  # noqa: PLC0415
+    from fcw_ros.io.pose_bag import write_pose_bag  # noqa: PLC0415
 
     loaded = load_csv_cases(HERE / 'csv' / 'cases.csv', HERE / 'csv' / 'samples.csv',
                             HERE / 'csv' / 'occluders.csv')

@@ -32,7 +32,8 @@ def main() -> int:
         [sys.executable, 'setup.py', '-q', 'install_data', f'--install-dir={prefix}', '--force'],
     ]
     for cmd in steps:
-        done = subprocess.run(cmd, cwd=ROOT, env=env, capture_output=True, text=True)
+        done = subprocess.run(cmd, cwd=ROOT, env=env, capture_output=True, text=True,
+                              check=False)
         if done.returncode != 0:
             sys.stderr.write(done.stdout + done.stderr)
             sys.stderr.write(f'fcw_ros install: {" ".join(cmd[1:4])} failed\n')

@@ -9,8 +9,15 @@ import math
 
 import numpy as np
 
-from fcw_ros.core.case import (build_case, Case, CYCLIST_LENGTH, CYCLIST_WIDTH, grid, Occluder,
-                               Track)
+from fcw_ros.core.case import (
+    build_case,
+    Case,
+    CYCLIST_LENGTH,
+    CYCLIST_WIDTH,
+    grid,
+    Occluder,
+    Track,
+)
 
 CAR_LENGTH = 4.0
 CAR_WIDTH = 1.8
@@ -38,7 +45,7 @@ def make_case(car: Track, cyclist: Track, *, occluders: Sequence[Occluder] = (),
 
 
 def times(duration_s: float = 5.0) -> np.ndarray:
-    return grid(int(round(duration_s * 100)))
+    return grid(round(duration_s * 100))
 
 
 def longitudinal(v_car: float, v_cyc: float, *, duration_s: float = 5.0,

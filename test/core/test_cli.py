@@ -19,8 +19,7 @@ from fcw_ros.core import cli
 from fcw_ros.core.case import Case
 from fcw_ros.core.evaluate import evaluate_case
 from fcw_ros.core.params import PAPER_GRID, ParamGrid
-from fcw_ros.core.results import (OUTCOME_COLUMNS, read_outcomes_csv, read_summary_csv,
-                                  summarize)
+from fcw_ros.core.results import OUTCOME_COLUMNS, read_outcomes_csv, read_summary_csv, summarize
 from fcw_ros.io.cases import load_cases
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -266,7 +265,7 @@ def test_interrupt_then_resume(case_file: Path, tmp_path: Path,
         handle.write('U-1,UNKNOWN,1.0,30.0,2.0,0.6,avoi')
     monkeypatch.setattr(cli, 'run_sweep', real_sweep)
     calls.clear()
-    code, _, stderr = _run(argv[:-1] + ['--resume'])
+    code, _, stderr = _run([*argv[:-1], '--resume'])
     assert code == 0, stderr
     assert 'resumed: 2 case(s)' in stderr
     assert read_outcomes_csv(out / 'outcomes.csv') == _expected(case_file, _small_grid())
@@ -279,7 +278,7 @@ def test_resume_drops_a_half_written_case(case_file: Path, tmp_path: Path) -> No
     full = (out / 'outcomes.csv').read_text()
     lines = full.split('\n')
     (out / 'outcomes.csv').write_text('\n'.join(lines[:11]) + '\n')   # 2.5 cases of 4
-    code, _, stderr = _run(argv + ['--resume'])
+    code, _, stderr = _run([*argv, '--resume'])
     assert code == 0, stderr
     assert (out / 'outcomes.csv').read_text() == full
 
@@ -298,7 +297,8 @@ def test_python_dash_m_entry_point(case_file: Path, tmp_path: Path) -> None:
     proc = subprocess.run([sys.executable, '-m', 'fcw_ros.core', '--cases', str(case_file),
                            '--out', str(out), '--fov', '50', '--trigger', '2.0',
                            '--reaction', '0.9', '--workers', '2'],
-                          capture_output=True, text=True, env=env, timeout=120, cwd=tmp_path)
+                          capture_output=True, text=True, env=env, timeout=120, cwd=tmp_path,
+                          check=False)
     assert proc.returncode == 0, proc.stderr
     assert 'evaluated 4/4 cases' in proc.stderr
     assert 'skipped' in proc.stderr
@@ -307,5 +307,5 @@ def test_python_dash_m_entry_point(case_file: Path, tmp_path: Path) -> None:
     assert read_outcomes_csv(out / 'outcomes.csv') == _expected(case_file, grid)
     bad = subprocess.run([sys.executable, '-m', 'fcw_ros.core', '--cases', str(case_file),
                           '--out', str(out), '--fov', '0'],
-                         capture_output=True, text=True, env=env, timeout=120)
+                         capture_output=True, text=True, env=env, timeout=120, check=False)
     assert bad.returncode == 2 and 'argument --fov' in bad.stderr

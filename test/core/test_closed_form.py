@@ -12,10 +12,10 @@ from __future__ import annotations
 
 import math
 
-from case_builders import CAR_LENGTH, CAR_WIDTH, longitudinal, make_case, straight, times
 import numpy as np
 import pytest
 
+from case_builders import CAR_LENGTH, CAR_WIDTH, longitudinal, make_case, straight, times
 from fcw_ros.core.case import Case, CYCLIST_LENGTH, CYCLIST_WIDTH, DT, Occluder, Track
 from fcw_ros.core.evaluate import evaluate_case
 from fcw_ros.core.params import DEFAULT_DECEL_MPS2, ParamGrid

@@ -4,10 +4,10 @@
 
 from __future__ import annotations
 
-from case_builders import longitudinal, times
 import numpy as np
 import pytest
 
+from case_builders import longitudinal, times
 from fcw_ros.core.driver import brake_command
 from fcw_ros.core.errors import ParameterError
 from fcw_ros.core.fcw import warn, warn_many

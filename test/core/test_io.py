@@ -60,7 +60,7 @@ def assert_same_case(a: Case, b: Case) -> None:
             # bit-exact, not approximately equal
             assert np.array_equal(getattr(agent_a.track, name), getattr(agent_b.track, name))
     assert len(a.occluders) == len(b.occluders)
-    for occ_a, occ_b in zip(a.occluders, b.occluders):
+    for occ_a, occ_b in zip(a.occluders, b.occluders, strict=True):
         assert (occ_a.id, occ_a.kind) == (occ_b.id, occ_b.kind)
         assert np.array_equal(occ_a.polygon, occ_b.polygon)
 
@@ -73,7 +73,7 @@ def test_round_trip_is_exact(tmp_path: Path, name: str) -> None:
     result = load_cases(path)
     assert result.ok and result.source == str(path)
     assert len(result) == 5
-    for original, loaded in zip(cases, result.cases):
+    for original, loaded in zip(cases, result.cases, strict=True):
         assert_same_case(original, loaded)
     # a second write of the loaded cases gives the very same bytes
     again = tmp_path / f'again-{name}'
@@ -239,7 +239,7 @@ def test_truncated_gzip_keeps_the_cases_before_the_cut(tmp_path: Path) -> None:
     path.write_bytes(data[:int(len(data) * 0.8)])
     result = load_cases(path)
     assert 0 < len(result.cases) < 40
-    for original, loaded in zip(cases, result.cases):
+    for original, loaded in zip(cases, result.cases, strict=False):
         assert_same_case(original, loaded)
     (error,) = result.errors
     assert isinstance(error, FormatError) and 'truncated' in error.reason
@@ -276,7 +276,7 @@ def test_parallel_load_gives_the_same_result(tmp_path: Path) -> None:
     assert [type(e) for e in parallel.errors] == [type(e) for e in sequential.errors]
     assert [error_record(e) for e in parallel.errors] == [error_record(e)
                                                           for e in sequential.errors]
-    for a, b in zip(sequential.cases, parallel.cases):
+    for a, b in zip(sequential.cases, parallel.cases, strict=True):
         assert_same_case(a, b)
 
 

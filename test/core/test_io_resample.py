@@ -50,7 +50,7 @@ def test_off_grid_irregular_samples_linear_motion() -> None:
     t = np.concatenate(([0.0], -np.cumsum(steps)))[::-1]  # ends exactly at 0
     t = t[t >= -2.5]
     case = case_from_dict(_raw(_linear_track(t)))
-    n_before = int(math.floor(-t[0] / DT + 1e-6))
+    n_before = math.floor(-t[0] / DT + 1e-6)
     _check_grid(case, n_before)
     tg = case.t
     np.testing.assert_allclose(case.car.track.x, -30.0 + 12.5 * tg, rtol=0, atol=1e-9)

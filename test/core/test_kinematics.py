@@ -6,10 +6,10 @@ from __future__ import annotations
 
 import math
 
-from case_builders import longitudinal, make_case, straight, times
 import numpy as np
 import pytest
 
+from case_builders import longitudinal, make_case, straight, times
 from fcw_ros.core.case import DT, Track
 from fcw_ros.core.evaluate import evaluate_case, run_sweep
 from fcw_ros.core.kinematics import car_pose_at_arclength, counterfactual, cyclist_pose
@@ -63,7 +63,7 @@ def test_car_path_extended_along_last_segment() -> None:
 def test_yaw_by_arc_length_takes_the_short_way_across_pi() -> None:
     """Turning left from yaw 3/4 pi through pi to -3/4 pi: halfway along the path the
     yaw is pi (wrapped to (-pi, pi]), never near 0 as a naive interpolation gives."""
-    case, radius = quarter_turn_case(0.75 * math.pi)
+    case, _ = quarter_turn_case(0.75 * math.pi)
     car = case.car.track
     length = float(np.hypot(np.diff(car.x), np.diff(car.y)).sum())
     s = np.linspace(0.0, length, 9)
@@ -81,7 +81,7 @@ def test_counterfactual_steps_and_speeds() -> None:
     t_b, a = -1.3, 8.0
     cf = counterfactual(case, t_b, a)
     t_stop = t_b + 12.0 / a
-    n = int(math.floor((t_stop - t_b) / DT - 1e-9)) + 1
+    n = math.floor((t_stop - t_b) / DT - 1e-9) + 1
     assert cf.t.shape == (n,) and cf.t[-1] < t_stop <= cf.t[-1] + DT + 1e-12
     tau = cf.t - t_b
     np.testing.assert_allclose(tau, np.arange(n) * DT, atol=1e-12)

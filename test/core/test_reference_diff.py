@@ -49,7 +49,7 @@ def test_core_matches_reference() -> None:
         core = evaluate_case(case, grid)
         ref = reference_case(case, grid)
         assert len(core) == len(ref) == len(grid)
-        for got, want in zip(core, ref):
+        for got, want in zip(core, ref, strict=True):
             where = f'{case.case_id} {grid}'
             assert (got.fov_deg, got.trigger_ttc_s, got.reaction_s) == (
                 want.fov_deg, want.trigger_ttc_s, want.reaction_s), where

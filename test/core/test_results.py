@@ -8,7 +8,6 @@ Expected rates are computed by hand in each test from the weights it sets up.
 from __future__ import annotations
 
 import csv
-import os
 from pathlib import Path
 import random
 import signal
@@ -22,9 +21,18 @@ import pytest
 
 from fcw_ros.core.errors import CaseError, FormatError
 from fcw_ros.core.evaluate import OutcomeRecord
-from fcw_ros.core.results import (best_combinations, completed_case_ids, format_table1,
-                                  OutcomeWriter, read_outcomes_csv, read_summary_csv,
-                                  summarize, SummaryRow, write_outcomes_csv, write_summary_csv)
+from fcw_ros.core.results import (
+    best_combinations,
+    completed_case_ids,
+    format_table1,
+    OutcomeWriter,
+    read_outcomes_csv,
+    read_summary_csv,
+    summarize,
+    SummaryRow,
+    write_outcomes_csv,
+    write_summary_csv,
+)
 
 # SPEC.md section 8, verbatim order
 SPEC_OUTCOME_HEADER = ('case_id,scenario,weight,fov_deg,trigger_ttc_s,reaction_s,outcome,reason,'
@@ -109,12 +117,12 @@ def test_summary_round_trip_and_empty_mean(tmp_path: Path) -> None:
 
 
 @pytest.mark.parametrize('mutate,line,field', [
-    (lambda lines: ['case_id,scenario'] + lines[1:], 1, None),
-    (lambda lines: [lines[0], lines[1].replace(',0.5,', ',half,', 1)] + lines[2:], 2, 'weight'),
-    (lambda lines: lines[:2] + [lines[2] + ',extra'] + lines[3:], 3, None),
-    (lambda lines: lines[:2] + [lines[2].replace('no_effect', 'maybe')] + lines[3:], 3,
+    (lambda lines: ['case_id,scenario', *lines[1:]], 1, None),
+    (lambda lines: [lines[0], lines[1].replace(',0.5,', ',half,', 1), *lines[2:]], 2, 'weight'),
+    (lambda lines: [*lines[:2], lines[2] + ',extra', *lines[3:]], 3, None),
+    (lambda lines: [*lines[:2], lines[2].replace('no_effect', 'maybe'), *lines[3:]], 3,
      'outcome'),
-    (lambda lines: [lines[0], lines[1].replace(',0.5,', ',,', 1)] + lines[2:], 2, 'weight'),
+    (lambda lines: [lines[0], lines[1].replace(',0.5,', ',,', 1), *lines[2:]], 2, 'weight'),
 ])
 def test_bad_outcomes_file_names_line_and_field(tmp_path: Path, mutate: Any, line: int,
                                                 field: str | None) -> None:
@@ -193,7 +201,7 @@ def test_writer_refuses_to_append_to_another_table(tmp_path: Path) -> None:
         OutcomeWriter(path, append=True)
 
 
-_SIGINT_CHILD = '''
+_SIGINT_CHILD = """
 import sys, time
 sys.path.insert(0, {root!r})
 from fcw_ros.core.evaluate import OutcomeRecord
@@ -203,7 +211,7 @@ with OutcomeWriter({path!r}) as writer:
         writer.write([OutcomeRecord('S-%d' % i, 'CN', 1.0, 50.0, 2.0, 0.9, 'avoided', '',
                                     -2.0, -1.1, 10.0, 0.0, 10.0)])
         time.sleep(0.002)
-'''
+"""
 
 
 def test_sigint_keeps_the_rows_written(tmp_path: Path) -> None:
@@ -307,7 +315,7 @@ def test_rates_sum_to_one() -> None:
                    weight=rng.uniform(0.1, 2.0)) for i in range(97)]
     for row in summarize(records):
         assert row.avoided_rate + row.mitigated_rate + row.no_effect_rate == pytest.approx(1.0)
-        assert 0.0 <= min(row.avoided_rate, row.mitigated_rate, row.no_effect_rate)
+        assert min(row.avoided_rate, row.mitigated_rate, row.no_effect_rate) >= 0.0
 
 
 def test_duplicate_record_is_an_error() -> None:

@@ -6,10 +6,10 @@ from __future__ import annotations
 
 import math
 
-from case_builders import box, make_case, straight, times
 import numpy as np
 import pytest
 
+from case_builders import box, make_case, straight, times
 from fcw_ros.core.case import Track
 from fcw_ros.core.errors import ParameterError
 from fcw_ros.core.params import SensorParams
@@ -133,7 +133,7 @@ def test_detect_many_matches_detect() -> None:
         for vis in ('centre', 'any_point'):
             many = detect_many(case, fovs, range_m=40.0, mount_x=1.5, mount_y=-0.3,
                                visibility=vis)
-            for fov, got in zip(fovs, many):
+            for fov, got in zip(fovs, many, strict=True):
                 one = detect(case, SensorParams(fov, 40.0, 1.5, -0.3, vis))
                 for name in ('in_range', 'in_fov', 'occluded', 'detected'):
                     np.testing.assert_array_equal(getattr(got, name), getattr(one, name))
@@ -141,7 +141,7 @@ def test_detect_many_matches_detect() -> None:
             window = case.t >= -2.0
             flags = detected_in_window(case, fovs, window, range_m=40.0, mount_x=1.5,
                                        mount_y=-0.3, visibility=vis)
-            for got, full in zip(flags, many):
+            for got, full in zip(flags, many, strict=True):
                 np.testing.assert_array_equal(got[window], full.detected[window])
                 assert not got[~window].any()
 

@@ -10,8 +10,13 @@ import numpy as np
 import pytest
 
 from fcw_ros.core.case import build_case, Case, grid, SCENARIOS, Track
-from fcw_ros.data.classify import (classify_case, classify_cases, confusion_matrix, features,
-                                   format_confusion)
+from fcw_ros.data.classify import (
+    classify_case,
+    classify_cases,
+    confusion_matrix,
+    features,
+    format_confusion,
+)
 from fcw_ros.data.population import generate_population
 
 T = grid(300)  # 3 s before the impact
@@ -118,7 +123,7 @@ def _agreement(cases: list[Case], traffic: str = 'right') -> tuple[float, dict]:
     predicted = classify_cases(cases, traffic=traffic)
     labels = [c.scenario for c in cases]
     matrix = confusion_matrix(labels, predicted)
-    return sum(a == b for a, b in zip(labels, predicted)) / len(cases), matrix
+    return sum(a == b for a, b in zip(labels, predicted, strict=True)) / len(cases), matrix
 
 
 def test_agreement_with_the_paper_population(paper_cases: list[Case]) -> None:

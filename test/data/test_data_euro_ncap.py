@@ -7,10 +7,10 @@ from __future__ import annotations
 from collections import Counter
 import math
 
-from data_helpers import core_contact, shapely_boxes
 import numpy as np
 import shapely
 
+from data_helpers import core_contact, shapely_boxes
 from fcw_ros.core.case import Case, DT
 from fcw_ros.data.euro_ncap import FCW_CRITERION_TTC_S, generate_euro_ncap, PROTOCOL
 
@@ -138,6 +138,6 @@ def test_set_is_deterministic() -> None:
     first = generate_euro_ncap(10)
     again = generate_euro_ncap(10, seed=99)
     assert [c.case_id for c in first] == [c.case_id for c in again]
-    for a, b in zip(first, again):
+    for a, b in zip(first, again, strict=True):
         assert a.to_dict()['car'] == b.to_dict()['car']
         assert a.to_dict()['cyclist'] == b.to_dict()['cyclist']

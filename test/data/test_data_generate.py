@@ -108,7 +108,7 @@ def test_default_population_is_generated_once(monkeypatch: pytest.MonkeyPatch,
 
 
 def test_package_exports_the_cache_helpers() -> None:
-    import fcw_ros.data as data
+    from fcw_ros import data
     assert data.ensure_default_population is generate.ensure_default_population
     assert data.default_population_path is generate.default_population_path
     with pytest.raises(AttributeError):

@@ -7,15 +7,14 @@ from __future__ import annotations
 from collections import Counter
 import math
 
-from data_helpers import core_contact, shapely_boxes
 import numpy as np
 import pytest
 import shapely
 
+from data_helpers import core_contact, shapely_boxes
 from fcw_ros.core.case import Case, DT, SCENARIOS
 from fcw_ros.data import population
-from fcw_ros.data.population import (generate_population, make_case, scenario_counts,
-                                     SCENARIO_MIX)
+from fcw_ros.data.population import generate_population, make_case, scenario_counts, SCENARIO_MIX
 from fcw_ros.io.cases import load_cases, write_cases
 
 PAPER_MIX = {'CN': 33.0, 'CF': 22.0, 'L': 5.0, 'TL': 12.0, 'TR': 22.0, 'OTHER': 6.0}
@@ -163,7 +162,8 @@ def test_same_seed_same_cases_other_seed_other_cases() -> None:
     again = generate_population(40, 11)
     other = generate_population(40, 12)
     assert [c.to_dict() for c in first] == [c.to_dict() for c in again]
-    differ = sum(a.to_dict()['car'] != b.to_dict()['car'] for a, b in zip(first, other))
+    differ = sum(a.to_dict()['car'] != b.to_dict()['car']
+                 for a, b in zip(first, other, strict=True))
     assert differ == len(first)
 
 
@@ -177,7 +177,7 @@ def test_left_hand_traffic_mirrors_and_swaps_turns() -> None:
     right = [make_case(5, s, 0) for s in SCENARIOS]
     left = [make_case(5, s, 0, traffic='left') for s in SCENARIOS]
     assert [c.scenario for c in left] == ['CN', 'CF', 'L', 'TR', 'TL', 'OTHER']
-    for r, m in zip(right, left):
+    for r, m in zip(right, left, strict=True):
         assert m.meta['traffic'] == 'left'
         # a mirror keeps distances and flips the sign of every turn
         for a, b in ((r.car.track, m.car.track), (r.cyclist.track, m.cyclist.track)):

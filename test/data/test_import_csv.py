@@ -4,13 +4,13 @@
 
 from __future__ import annotations
 
-from import_helpers import assert_first_contact_at_zero, EXAMPLES, examples_module
 import numpy as np
 import pytest
 
 from fcw_ros.core.case import case_from_dict
 from fcw_ros.core.errors import CaseError, FormatError
 from fcw_ros.io.csv_import import load_csv_cases
+from import_helpers import assert_first_contact_at_zero, EXAMPLES, examples_module
 
 EXAMPLE = EXAMPLES / 'csv'
 EX = examples_module()

@@ -4,14 +4,13 @@
 
 from __future__ import annotations
 
-from import_helpers import assert_first_contact_at_zero
 import numpy as np
 import pytest
 
 from fcw_ros.core.case import case_from_dict, DT
 from fcw_ros.core.errors import CaseError
-from fcw_ros.io.impact import (assemble_case, first_contact_time, RawTrack,
-                               speed_from_positions)
+from fcw_ros.io.impact import assemble_case, first_contact_time, RawTrack, speed_from_positions
+from import_helpers import assert_first_contact_at_zero
 
 
 def constant(t, value):

@@ -6,7 +6,6 @@ from __future__ import annotations
 
 import math
 
-from import_helpers import assert_first_contact_at_zero, EXAMPLES, examples_module
 import numpy as np
 import pytest
 import shapely
@@ -14,6 +13,7 @@ import shapely
 from fcw_ros.core.case import case_from_dict
 from fcw_ros.core.errors import CaseError, FormatError
 from fcw_ros.io.pcm import load_pcm_cases
+from import_helpers import assert_first_contact_at_zero, EXAMPLES, examples_module
 
 EXAMPLE = EXAMPLES / 'pcm'
 EX = examples_module()
@@ -41,7 +41,7 @@ def test_example_loads_valid_cases_with_contact_at_zero():
     assert result.errors == []
     assert [c.case_id for c in result.cases] == ['100001', '100002']
     cn, lon = result.cases
-    for case, name in ((cn, 'EX-CN-01'), (lon, 'EX-L-01')):
+    for case in (cn, lon):
         assert_first_contact_at_zero(case)
         case_from_dict(case.to_dict())
     # STEP of the contact: exact for the constant-speed case; for the braking car the
@@ -86,7 +86,7 @@ def test_psi_in_degrees_and_step_in_milliseconds(tmp_path):
     reference = load_pcm_cases(EXAMPLE)
     result = load_pcm_cases(tmp_path, psi_unit='deg', step_unit_s=0.001)
     assert result.errors == []
-    for got, want in zip(result.cases, reference.cases):
+    for got, want in zip(result.cases, reference.cases, strict=True):
         np.testing.assert_allclose(got.car.track.x, want.car.track.x, atol=1e-9)
         np.testing.assert_allclose(got.cyclist.track.yaw, want.cyclist.track.yaw, atol=1e-12)
         if want.original_brake_time is None:
@@ -106,7 +106,7 @@ def test_german_csv_and_pcm5_column_names(tmp_path):
     reference = load_pcm_cases(EXAMPLE)
     result = load_pcm_cases(tmp_path, decimal=',')
     assert result.errors == []
-    for got, want in zip(result.cases, reference.cases):
+    for got, want in zip(result.cases, reference.cases, strict=True):
         np.testing.assert_array_equal(got.car.track.x, want.car.track.x)
 
 

@@ -6,7 +6,6 @@ from __future__ import annotations
 
 import json
 
-from import_helpers import assert_first_contact_at_zero, EXAMPLES, examples_module
 from mcap.reader import make_reader
 import numpy as np
 import pytest
@@ -18,6 +17,7 @@ from fcw_ros.core.errors import CaseError, FormatError
 from fcw_ros.io.csv_import import load_csv_cases
 from fcw_ros.io.impact import assemble_case, RawTrack
 from fcw_ros.io.pose_bag import load_pose_bag, marker_footprints, write_pose_bag
+from import_helpers import assert_first_contact_at_zero, EXAMPLES, examples_module
 
 EXAMPLE = EXAMPLES / 'pose_bag'
 CSV = EXAMPLES / 'csv'

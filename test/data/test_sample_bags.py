@@ -8,7 +8,6 @@ from __future__ import annotations
 from pathlib import Path
 import shutil
 
-from import_helpers import assert_first_contact_at_zero, ROOT
 import numpy as np
 import pytest
 
@@ -20,6 +19,7 @@ from fcw_ros.data.euro_ncap import test_runs as euro_ncap_runs
 from fcw_ros.data.motion import POSITION_DECIMALS
 from fcw_ros.data.population import scenario_counts
 from fcw_ros.io import sample_bags as sb
+from import_helpers import assert_first_contact_at_zero, ROOT
 
 pytest.importorskip('rclpy')
 pytest.importorskip('fcw_msgs')
@@ -125,7 +125,7 @@ def test_scenario_bags_hold_exactly_the_generated_cases(
         assert result.errors == []
         want = source_cases[name]
         assert [c.case_id for c in result.cases] == [c.case_id for c in want]
-        for got, case in zip(result.cases, want):
+        for got, case in zip(result.cases, want, strict=True):
             assert (got.scenario, got.weight, got.original_brake_time) == \
                 (case.scenario, case.weight, case.original_brake_time)
             for a, b in ((got.car, case.car), (got.cyclist, case.cyclist)):
@@ -135,7 +135,7 @@ def test_scenario_bags_hold_exactly_the_generated_cases(
                                                   getattr(b.track, field))
             assert [(o.id, o.kind) for o in got.occluders] == \
                 [(o.id, o.kind) for o in case.occluders]
-            for o, p in zip(got.occluders, case.occluders):
+            for o, p in zip(got.occluders, case.occluders, strict=True):
                 np.testing.assert_array_equal(o.polygon, p.polygon)
             assert 'SYNTHETIC' in got.meta['source']
 
@@ -207,7 +207,7 @@ def test_pose_bag_gives_back_its_source_case_within_one_step() -> None:
                                        rtol=0, atol=step + 1e-9, err_msg=field)
     assert [(o.id, o.kind) for o in case.occluders] == \
         [(o.id, o.kind) for o in source.occluders]
-    for o, p in zip(case.occluders, source.occluders):
+    for o, p in zip(case.occluders, source.occluders, strict=True):
         np.testing.assert_allclose(o.polygon, p.polygon, atol=1e-12)
 
 
@@ -224,10 +224,8 @@ def test_sample_bag_replays_through_the_graph_to_the_core_outcomes(
 
     assert sweep.main(['--bag', str(BAGS / name), '--out', str(tmp_path), '--quiet',
                        '--no-bag', '--executor', 'single', *GRID_ARGS]) == 0
-    if name == sb.POSE_SAMPLE_BAG:
-        cases = load_pose_bag(BAGS / name).cases
-    else:
-        cases = source_cases[name]
+    cases = (load_pose_bag(BAGS / name).cases if name == sb.POSE_SAMPLE_BAG
+             else source_cases[name])
     graph = read_outcomes_csv(tmp_path / 'outcomes.csv')
     assert graph == run_sweep(cases, GRID)
     assert len(graph) == len(cases) * len(GRID.combinations())

@@ -36,7 +36,7 @@ def test_colcon_builds_both_packages(tmp_path: Path) -> None:
         [str(colcon), '--log-base', str(tmp_path / 'log'), 'build', '--base-paths', '.',
          'msg_defs', '--build-base', str(tmp_path / 'build'), '--install-base', str(install),
          '--event-handlers', 'console_direct-'],
-        cwd=ROOT, env=env, capture_output=True, text=True, timeout=600)
+        cwd=ROOT, env=env, capture_output=True, text=True, timeout=600, check=False)
     assert done.returncode == 0, done.stdout[-3000:] + done.stderr[-3000:]
     assert 'Summary: 2 packages finished' in done.stdout
     index = install / 'fcw_ros' / 'share' / 'ament_index' / 'resource_index' / 'packages'
@@ -49,5 +49,5 @@ def test_colcon_builds_both_packages(tmp_path: Path) -> None:
     if shutil.which('bash'):
         probe = subprocess.run(
             ['bash', '-c', f'source {setup_bash} && echo "$AMENT_PREFIX_PATH"'],
-            env=env, capture_output=True, text=True, timeout=60)
+            env=env, capture_output=True, text=True, timeout=60, check=False)
         assert str(install / 'fcw_ros') in probe.stdout

@@ -68,7 +68,7 @@ def test_executable_resolves_like_ros2_run_and_shows_help(executable: str) -> No
     assert path.is_file(), f'{path} missing'
     assert os.access(path, os.X_OK), f'{path} not executable'
     done = subprocess.run([str(path), '--help'], capture_output=True, text=True, timeout=60,
-                          env=_ament_env())
+                          env=_ament_env(), check=False)
     assert done.returncode == 0, done.stderr[-2000:]
     assert 'usage' in (done.stdout + done.stderr).lower()
 

@@ -171,7 +171,7 @@ def test_message_round_trip(context: Context, name: str) -> None:
         receiver.destroy_node()
 
 
-_FOREIGN_PUBLISHER = '''
+_FOREIGN_PUBLISHER = """
 import sys, time
 import rclpy
 from std_msgs.msg import String
@@ -184,7 +184,7 @@ while time.monotonic() < end:
     time.sleep(0.05)
 node.destroy_node()
 rclpy.shutdown()
-'''
+"""
 
 
 def test_other_domains_are_not_heard(context: Context) -> None:

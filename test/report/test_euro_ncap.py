@@ -236,8 +236,8 @@ def test_criterion_figure_bars(tmp_path: Path, write_outcomes: Writer) -> None:
                                                50.0 * share))
             _, y_above = ax.transData.transform((0.0, 100.0 * share + 8.0))
             colour = np.array(style.hex_to_rgb(style.fov_colour(j)))
-            inside = pixels[int(round(height - y_mid)), int(round(x))]
-            above = pixels[int(round(height - y_above)), int(round(x))]
+            inside = pixels[round(height - y_mid), round(x)]
+            above = pixels[round(height - y_above), round(x)]
             if share > 0:
                 assert np.all(np.abs(inside - colour) <= 6), (test, fov, inside)
                 checked += 1
@@ -268,5 +268,5 @@ def test_report_agrees_with_describe_on_the_generated_set(tmp_path: Path) -> Non
     assert set(described) == set(runs.tests)
     for test, (n_runs, percents) in described.items():
         assert n_runs == runs.n_runs[test]
-        for fov, percent in zip(runs.fovs, percents):
+        for fov, percent in zip(runs.fovs, percents, strict=True):
             assert round(100.0 * runs.share(test, fov)) == percent, (test, fov)

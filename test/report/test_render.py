@@ -40,7 +40,7 @@ def _save(fig: Any, path: Path, dpi: int = DPI) -> np.ndarray:
 
 def _pixel(pixels: np.ndarray, ax: Any, x: float, y: float) -> np.ndarray:
     px, py = ax.transData.transform((x, y))
-    return pixels[int(round(pixels.shape[0] - py)), int(round(px))]
+    return pixels[round(pixels.shape[0] - py), round(px)]
 
 
 def _near(pixels: np.ndarray, ax: Any, x: float, y: float, colour: str, tol: int = 12,
@@ -48,7 +48,7 @@ def _near(pixels: np.ndarray, ax: Any, x: float, y: float, colour: str, tol: int
     """Whether a pixel within ``radius`` px of (x, y) has ``colour`` (for thin lines, whose
     antialiased core may fall between two pixels)."""
     px, py = ax.transData.transform((x, y))
-    row, col = int(round(pixels.shape[0] - py)), int(round(px))
+    row, col = round(pixels.shape[0] - py), round(px)
     patch = pixels[row - radius:row + radius + 1, col - radius:col + radius + 1]
     target = np.array(style.hex_to_rgb(colour))
     return bool(np.any(np.all(np.abs(patch - target) <= tol, axis=-1)))
@@ -113,7 +113,7 @@ def test_blocked_line_of_sight_is_red_and_occluder_drawn(crossing: Any, tmp_path
                                                          ) -> None:
     case = crossing.make(occluded=True)
     sim = simulate(case, 30.0, 2.0, 0.6)
-    index = int(round((-2.0 - case.t[0]) / DT))
+    index = round((-2.0 - case.t[0]) / DT)
     assert sim.detections.occluded[index]  # the parked car hides the cyclist at -2 s
     assert sim.warning.delay_s is not None and sim.warning.delay_s > 0.0
     state = scene_state(sim, -2.0, counterfactual=False)

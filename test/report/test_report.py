@@ -220,7 +220,7 @@ def test_scatter_points_are_drawn_at_their_rates(tmp_path: Path) -> None:
     for entry in entries:
         i, k = fovs.index(entry.fov_deg), reactions.index(entry.reaction_s)
         x, y = ax.transData.transform((100 * entry.avoided_rate, 100 * entry.mitigated_rate))
-        pixel = pixels[int(round(height - y)), int(round(x))]
+        pixel = pixels[round(height - y), round(x)]
         expected = style.hex_to_rgb(style.point_fill(i, k, len(reactions)))
         assert np.all(np.abs(pixel - expected) <= 8), (entry.combination, pixel, expected)
 
@@ -235,7 +235,7 @@ def test_coinciding_fovs_stay_visible(tmp_path: Path) -> None:
         path = style.save_png(fig, tmp_path / 'scatter.png', dpi)
     pixels = _pixels(path)
     x, y = fig.axes[0].transData.transform((50.0, 20.0))
-    row, col = int(round(pixels.shape[0] - y)), int(round(x))
+    row, col = round(pixels.shape[0] - y), round(x)
     around = pixels[row - 20:row + 21, col - 20:col + 21]
     for i in range(3):
         assert _has_colour(around, style.fov_colour(i), tol=10, min_count=10), i
@@ -283,7 +283,7 @@ def test_heatmap_cells_have_the_colour_of_their_rate(sweep_dir: Path) -> None:
                                 float(x['reaction_s'])) == (fov, trigger, reaction))
                 expected = np.array(cmap(float(row['avoided_rate']))[:3]) * 255
                 x, y = ax.transData.transform((c - 0.38, r + 0.38))
-                pixel = pixels[int(round(height - y)), int(round(x))]
+                pixel = pixels[round(height - y), round(x)]
                 assert np.all(np.abs(pixel - expected) <= 3), (reaction, fov, trigger)
 
 

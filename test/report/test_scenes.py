@@ -5,6 +5,7 @@ mcap reader (mcap_ros2 decoder); poses and markers follow the known crossing cas
 
 from __future__ import annotations
 
+import itertools
 import json
 import math
 from pathlib import Path
@@ -55,7 +56,7 @@ def test_rosbags_reads_the_bag_back(bag: scenes.SceneBag, crossing: Any) -> None
     assert counts[scenes.MARKERS_TOPIC] == counts[scenes.CAR_POSE_TOPIC] == steps
     # /clock runs forward and every header carries the bag time
     clock = [(ts, m) for topic, ts, m in messages if topic == scenes.CLOCK_TOPIC]
-    assert all(a[0] < b[0] for a, b in zip(clock, clock[1:]))
+    assert all(a[0] < b[0] for a, b in itertools.pairwise(clock))
     assert all(ts == m.clock.sec * 1_000_000_000 + m.clock.nanosec for ts, m in clock)
     for topic, ts, message in messages:
         if topic in POSE_TOPICS:
@@ -91,7 +92,7 @@ def test_rosbags_reads_the_bag_back(bag: scenes.SceneBag, crossing: Any) -> None
 
 def test_markers(bag: scenes.SceneBag, crossing: Any) -> None:
     arrays = [(ts, m) for topic, ts, m in _read_all(bag.path) if topic == scenes.MARKERS_TOPIC]
-    first_ts, first = arrays[0]
+    _, first = arrays[0]
     marker_type = first.markers[1].__class__
     assert first.markers[0].action == marker_type.DELETEALL
     by_ns = {m.ns: m for m in first.markers[1:]}
@@ -119,7 +120,7 @@ def test_markers(bag: scenes.SceneBag, crossing: Any) -> None:
     xs = [p.x for p in occluders[0].points]
     ys = [p.y for p in occluders[0].points]
     assert (min(xs), max(xs), min(ys), max(ys)) == pytest.approx((8.0, 12.0, -5.5, -3.5))
-    at_minus_2 = arrays_b[int(round(0.5 / STEP))]  # 0.5 s after the start at -2.5 s
+    at_minus_2 = arrays_b[round(0.5 / STEP)]  # 0.5 s after the start at -2.5 s
     sight = next(m for m in at_minus_2.markers if m.ns == scenes.NS_SIGHT)
     assert (sight.color.r, sight.color.g) == pytest.approx((1.0, 0.0))
     assert sight.points[1].x == pytest.approx(crossing.cyclist_x)
