@@ -21,7 +21,7 @@ PKG_SOURCES := setup.py setup.cfg package.xml resource/fcw_ros $(wildcard config
 ARGS ?=
 PYTEST_ARGS ?=
 
-.PHONY: all setup sweep test msgs colcon bench bags bags-check lock clean distclean
+.PHONY: all setup sweep test lint msgs colcon bench bags bags-check lock clean distclean
 
 all: setup
 
@@ -62,6 +62,11 @@ sweep: setup
 
 test: setup
 	$(PY) -m pytest test $(PYTEST_ARGS)
+
+# The static checks alone (make test runs them too, in test/platform/test_static_checks.py).
+lint: setup
+	$(VENV)/bin/ruff check fcw_ros test bench tools examples
+	$(VENV)/bin/mypy fcw_ros
 
 bench: setup
 	$(PY) bench/bench_core.py --population paper
