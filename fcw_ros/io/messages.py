@@ -6,9 +6,11 @@ Nothing here computes anything: every function moves numbers between a core data
 (:class:`~fcw_ros.core.case.Case`, :class:`~fcw_ros.core.sensor.Detections`, ...) and a
 message, exactly (float64 fields carry the same doubles both ways).
 
-The readers (``*_from_msg``) accept both the ``rclpy`` message classes (float arrays are
-``array.array('d')``, bool arrays lists) and the dataclasses that ``rosbags`` deserialises
-from a bag (numpy arrays), so the same code decodes a live topic and a recording.
+The readers (``*_from_msg``) accept the ``rclpy`` message classes (float arrays are
+``array.array('d')``, bool arrays lists), the dataclasses that ``rosbags`` deserialises
+from a bag (numpy arrays) and the fields that :mod:`fcw_ros.io.cdr` decodes from the
+serialised messages the nodes exchange, so the same code decodes a live topic and a
+recording.
 
 Float arrays are filled from numpy through the buffer protocol
 (``array.array('d', a.tobytes())``) and read back with ``np.frombuffer`` without copying:
@@ -27,6 +29,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from fcw_msgs import msg as fcw_msg
 from fcw_ros.core.case import Case, case_from_dict
 from fcw_ros.core.driver import BrakeCommand
 from fcw_ros.core.errors import CaseError
@@ -34,7 +37,7 @@ from fcw_ros.core.evaluate import OutcomeRecord
 from fcw_ros.core.fcw import Warning
 from fcw_ros.core.outcome import CaseKinematics
 from fcw_ros.core.sensor import Detections
-from fcw_msgs import msg as fcw_msg
+from fcw_ros.io.cdr import decode_scenario
 
 __all__ = [
     'Combination',
@@ -208,7 +211,9 @@ def scenario_to_case(msg: Any, *, source: str | None = None) -> Case:
 
 
 class DecodedScenario:
-    """A serialised scenario decoded once: the message, and its case or why it has none.
+    """A serialised scenario decoded once: its fields (``msg``, from
+    :func:`fcw_ros.io.cdr.decode_scenario`; None when the bytes are not a Scenario at all),
+    and its case or why it has none.
 
     It also holds what is derived from the case alone and needed by more than one
     evaluation (:meth:`kinematics`), built on first use and then shared by every node of the
@@ -237,19 +242,26 @@ class DecodedScenario:
 
 
 class ScenarioDecoder:
-    """Serialised ``Scenario`` (CDR bytes) -> message and validated :class:`Case`, memoised.
+    """Serialised ``Scenario`` (CDR bytes) -> its fields and validated :class:`Case`, memoised.
 
     Decoding (deserialisation plus the core's validation) is a pure function of the bytes,
     so the result is kept for the last ``capacity`` distinct messages: when several nodes in
     one process (sensor, driver_model, evaluator) receive the same scenario, it is decoded
-    once. Nodes must treat the returned message and case as read-only.
+    and validated once. A hit needs the very same bytes: entries are found by the length and
+    the first :data:`KEY_BYTES` bytes (header stamp and case id; hashing the whole 40 kB of a
+    case three times would cost more than decoding it once), then compared in full. Nodes
+    must treat the returned message and case as read-only.
 
     :param capacity: number of decoded scenarios kept
     """
 
+    KEY_BYTES = 256
+
     def __init__(self, capacity: int = 256):
         self.capacity = int(capacity)
-        self._memo: OrderedDict[bytes, DecodedScenario] = OrderedDict()
+        self._memo: OrderedDict[tuple[int, bytes], list[tuple[bytes, DecodedScenario]]] = \
+            OrderedDict()
+        self._size = 0
         self._lock = threading.Lock()
         self.hits = 0
         self.misses = 0
@@ -260,25 +272,38 @@ class ScenarioDecoder:
         :param raw: the CDR bytes of an ``fcw_msgs/Scenario``
         :param source: where it comes from, for error messages
         """
-        key = bytes(raw)
+        data = bytes(raw)
+        key = (len(data), data[:self.KEY_BYTES])
         with self._lock:
-            found = self._memo.get(key)
-            if found is not None:
-                self._memo.move_to_end(key)
-                self.hits += 1
-                return found
-        from rclpy.serialization import deserialize_message  # noqa: PLC0415
-
-        msg = deserialize_message(key, fcw_msg.Scenario)
+            bucket = self._memo.get(key)
+            if bucket is not None:
+                for seen, found in bucket:
+                    if seen == data:
+                        self._memo.move_to_end(key)
+                        self.hits += 1
+                        return found
         try:
-            decoded = DecodedScenario(msg, scenario_to_case(msg, source=source), None)
-        except CaseError as exc:
-            decoded = DecodedScenario(msg, None, exc)
+            msg = decode_scenario(data)
+        except ValueError as exc:
+            try:
+                case_id = peek_case_id(data)
+            except ValueError:
+                case_id = '?'
+            decoded = DecodedScenario(None, None, CaseError(
+                case_id, '(message)', f'not a Scenario message ({exc})', source=source))
+        else:
+            try:
+                decoded = DecodedScenario(msg, scenario_to_case(msg, source=source), None)
+            except CaseError as exc:
+                decoded = DecodedScenario(msg, None, exc)
         with self._lock:
             self.misses += 1
-            self._memo[key] = decoded
-            while len(self._memo) > self.capacity:
-                self._memo.popitem(last=False)
+            self._memo.setdefault(key, []).append((data, decoded))
+            self._memo.move_to_end(key)
+            self._size += 1
+            while self._size > self.capacity:
+                _, evicted = self._memo.popitem(last=False)
+                self._size -= len(evicted)
         return decoded
 
 
@@ -422,7 +447,8 @@ def warnings_from_msg(msg: Any) -> list[tuple[float, Warning]]:
     return [(float(fov), Warning(float(trigger), float(t_w) if issued else None,
                                  float(delay) if issued else None))
             for fov, trigger, issued, t_w, delay in zip(
-                msg.fov_deg, msg.trigger_ttc_s, msg.issued, msg.warning_time, msg.delay)]
+                msg.fov_deg, msg.trigger_ttc_s, msg.issued, msg.warning_time, msg.delay,
+                strict=True)]
 
 
 # --------------------------------------------------------------------------- brake commands
@@ -468,7 +494,7 @@ def brake_commands_from_msg(msg: Any) -> list[tuple[float, float, BrakeCommand]]
                           str(reason)))
             for fov, trigger, reaction, has, onset, decel, reason in zip(
                 msg.fov_deg, msg.trigger_ttc_s, msg.reaction_s, msg.has_brake_time,
-                msg.brake_time, msg.deceleration, msg.reason)]
+                msg.brake_time, msg.deceleration, msg.reason, strict=True)]
 
 
 # --------------------------------------------------------------------------- outcomes
@@ -531,4 +557,4 @@ def outcomes_from_msg(msg: Any) -> list[OutcomeRecord]:
         brake_time_s=float(t_b) if has_b else None, original_impact_speed_mps=float(v_orig),
         impact_speed_mps=float(v_imp), speed_reduction_mps=float(dv),
     ) for fov, trigger, reaction, outcome, reason, has_w, t_w, has_b, t_b, v_orig, v_imp, dv
-        in zip(*(getattr(msg, name) for name in _OUTCOME_COLUMNS))]
+        in zip(*(getattr(msg, name) for name in _OUTCOME_COLUMNS), strict=True)]

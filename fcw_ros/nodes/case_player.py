@@ -32,15 +32,27 @@ from rclpy.qos import QoSProfile
 from rclpy.task import Future
 from rosgraph_msgs.msg import Clock
 
+from fcw_msgs.msg import Outcomes, Scenario
 from fcw_ros.core.case import Case, DT
 from fcw_ros.core.errors import FcwError, FormatError, ParameterError
 from fcw_ros.io.bag import read_scenarios
-from fcw_ros.io.messages import case_to_scenario, peek_case_id
-from fcw_ros.nodes.common import (BRAKE_COMMANDS_TOPIC, DEFAULT_QOS_DEPTH, DETECTIONS_TOPIC,
-                                  finite, NodeInterface, OUTCOMES_TOPIC, Param, pipeline_qos,
-                                  QOS_DEPTH_DESCRIPTION, run_node, SCENARIO_TOPIC,
-                                  ValidatedNode, WARNINGS_TOPIC)
-from fcw_msgs.msg import Outcomes, Scenario
+from fcw_ros.io.cdr import encode_scenario
+from fcw_ros.io.messages import peek_case_id
+from fcw_ros.nodes.common import (
+    BRAKE_COMMANDS_TOPIC,
+    DEFAULT_QOS_DEPTH,
+    DETECTIONS_TOPIC,
+    finite,
+    NodeInterface,
+    OUTCOMES_TOPIC,
+    Param,
+    pipeline_qos,
+    QOS_DEPTH_DESCRIPTION,
+    run_node,
+    SCENARIO_TOPIC,
+    ValidatedNode,
+    WARNINGS_TOPIC,
+)
 
 __all__ = ['CasePlayerNode', 'INTERFACE', 'PLAYER_PARAMS', 'load_case_source', 'main']
 
@@ -242,7 +254,7 @@ class CasePlayerNode(ValidatedNode):
             return False
         if self.p['wait_for_graph']:
             for topic, need in zip((DETECTIONS_TOPIC, WARNINGS_TOPIC, BRAKE_COMMANDS_TOPIC),
-                                   self.p['downstream_subscribers']):
+                                   self.p['downstream_subscribers'], strict=True):
                 if self.count_publishers(topic) < 1 or self.count_subscribers(topic) < need:
                     return False
         return True
@@ -276,11 +288,11 @@ class CasePlayerNode(ValidatedNode):
 
     def _publish(self, index: int) -> None:
         case = self.cases[index]
-        msg = case_to_scenario(case, index=index, count=len(self.cases), source=self.source,
-                               frame_id=self.p['frame_id'], stamp=self.stamp())
+        raw = encode_scenario(case, index=index, count=len(self.cases), source=self.source,
+                              frame_id=self.p['frame_id'], stamp=self.stamp_pair())
         self._outstanding.add(case.case_id)
         self.published += 1
-        self.publisher.publish(msg)
+        self.publisher.publish(raw)
         if self._pose_publishers is not None:
             self._start_poses(case)
 
@@ -322,7 +334,7 @@ class CasePlayerNode(ValidatedNode):
             self._fill()
             return
         car_pub, cyc_pub, clock_pub = self._pose_publishers
-        self._clock_ns += int(round(DT * 1e9))
+        self._clock_ns += round(DT * 1e9)
         sec, nanosec = divmod(self._clock_ns, 1_000_000_000)
         clock = Clock()
         clock.clock.sec, clock.clock.nanosec = sec, nanosec

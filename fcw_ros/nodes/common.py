@@ -26,12 +26,16 @@ import sys
 import threading
 from typing import Any, Generic, TypeVar
 
-from rcl_interfaces.msg import (FloatingPointRange, IntegerRange, ParameterDescriptor,
-                                SetParametersResult)
+from rcl_interfaces.msg import (
+    FloatingPointRange,
+    IntegerRange,
+    ParameterDescriptor,
+    SetParametersResult,
+)
 import rclpy
 from rclpy.context import Context
-from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.exceptions import InvalidParameterTypeException, InvalidParameterValueException
+from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
@@ -39,8 +43,13 @@ from rclpy.signals import SignalHandlerOptions
 from rclpy.utilities import remove_ros_args
 
 from fcw_ros.core.errors import FcwError, ParameterError
-from fcw_ros.io.bag import (BRAKE_COMMANDS_TOPIC, DETECTIONS_TOPIC, OUTCOMES_TOPIC,
-                            SCENARIO_TOPIC, WARNINGS_TOPIC)
+from fcw_ros.io.bag import (
+    BRAKE_COMMANDS_TOPIC,
+    DETECTIONS_TOPIC,
+    OUTCOMES_TOPIC,
+    SCENARIO_TOPIC,
+    WARNINGS_TOPIC,
+)
 
 __all__ = [
     'BRAKE_COMMANDS_TOPIC',
@@ -240,6 +249,10 @@ class ValidatedNode(Node):
     def stamp(self) -> Any:
         """The node clock's current time as a ``builtin_interfaces/Time``."""
         return self.get_clock().now().to_msg()
+
+    def stamp_pair(self) -> tuple[int, int]:
+        """The node clock's current time as ``(sec, nanosec)``, for the CDR encoders."""
+        return self.get_clock().now().seconds_nanoseconds()
 
 
 # --------------------------------------------------------------------------- pairing

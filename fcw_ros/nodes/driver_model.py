@@ -16,16 +16,28 @@ from __future__ import annotations
 from collections.abc import Sequence
 from typing import Any
 
+from fcw_msgs.msg import BrakeCommands, Scenario, Warnings
 from fcw_ros.core.case import Case
 from fcw_ros.core.driver import brake_command_unchecked
+from fcw_ros.core.errors import CaseError
+from fcw_ros.core.fcw import Warning
 from fcw_ros.core.params import check_decel, check_reaction, DEFAULT_DECEL_MPS2, PAPER_GRID
-from fcw_ros.io.messages import (brake_commands_to_msg, SHARED_SCENARIO_DECODER,
-                                 warnings_from_msg)
-from fcw_ros.nodes.common import (BRAKE_COMMANDS_TOPIC, DEFAULT_QOS_DEPTH, float_list,
-                                  NodeInterface, Param, PendingCases, pipeline_qos,
-                                  QOS_DEPTH_DESCRIPTION, run_node, SCENARIO_TOPIC,
-                                  ValidatedNode, WARNINGS_TOPIC)
-from fcw_msgs.msg import BrakeCommands, Scenario, Warnings
+from fcw_ros.io.cdr import decode_warnings, encode_brake_commands
+from fcw_ros.io.messages import SHARED_SCENARIO_DECODER, warnings_from_msg
+from fcw_ros.nodes.common import (
+    BRAKE_COMMANDS_TOPIC,
+    DEFAULT_QOS_DEPTH,
+    float_list,
+    NodeInterface,
+    Param,
+    PendingCases,
+    pipeline_qos,
+    QOS_DEPTH_DESCRIPTION,
+    run_node,
+    SCENARIO_TOPIC,
+    ValidatedNode,
+    WARNINGS_TOPIC,
+)
 
 __all__ = ['DRIVER_PARAMS', 'DriverModelNode', 'INTERFACE', 'main']
 
@@ -71,7 +83,7 @@ class DriverModelNode(ValidatedNode):
         self.scenario_subscription = self.create_subscription(
             Scenario, SCENARIO_TOPIC, self.on_scenario, qos, raw=True)
         self.subscription = self.create_subscription(Warnings, WARNINGS_TOPIC,
-                                                     self.on_warnings, qos)
+                                                     self.on_warnings, qos, raw=True)
         self.cases_done = 0
 
     def on_scenario(self, raw: bytes) -> None:
@@ -82,23 +94,30 @@ class DriverModelNode(ValidatedNode):
             return
         self._join(decoded.case.case_id, 'case', decoded.case)
 
-    def on_warnings(self, msg: Warnings) -> None:
-        """Store the warnings of one case (processed once the case is there)."""
-        self._join(msg.case_id, 'warnings', msg)
+    def on_warnings(self, raw: bytes) -> None:
+        """Store the (serialised) warnings of one case; processed once the case is there."""
+        try:
+            msg = decode_warnings(raw)
+            warnings = warnings_from_msg(msg)
+        except (CaseError, ValueError) as exc:
+            self.get_logger().error(f'skipping malformed warnings: {exc}')
+            return
+        self._join(msg.case_id, 'warnings', warnings)
 
     def _join(self, case_id: str, part: str, value: Any) -> None:
         parts = self._pending.add(case_id, part, value)
         if parts is not None:
             self._respond(parts['case'], parts['warnings'])
 
-    def _respond(self, case: Case, msg: Warnings) -> None:
+    def _respond(self, case: Case, warnings: list[tuple[float, Warning]]) -> None:
         reactions = self.p['reactions_s']   # each passed check_reaction (DRIVER_PARAMS)
         decel = self.p['decel_mps2']           # passed check_decel
         brake_time = case.original_brake_time
         commands = [(fov, warning.trigger_ttc_s,
                      brake_command_unchecked(brake_time, warning, reaction, decel))
-                    for fov, warning in warnings_from_msg(msg) for reaction in reactions]
-        self.publisher.publish(brake_commands_to_msg(case.case_id, commands, stamp=self.stamp(),
+                    for fov, warning in warnings for reaction in reactions]
+        self.publisher.publish(encode_brake_commands(case.case_id, commands,
+                                                     stamp=self.stamp_pair(),
                                                      frame_id=self.p['frame_id']))
         self.cases_done += 1
 

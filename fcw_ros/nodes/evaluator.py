@@ -21,28 +21,52 @@ shutdown. :meth:`EvaluatorNode.close` finalises all three; it runs on shutdown a
 from __future__ import annotations
 
 from collections.abc import Callable, Sequence
+import contextlib
 from pathlib import Path
 import time
 from typing import Any
 
-from rclpy.serialization import deserialize_message, serialize_message
+from rclpy.serialization import deserialize_message
 from rclpy.task import Future
 
+from fcw_msgs.msg import BrakeCommands, Detections, Outcomes, Scenario, Warnings
 from fcw_ros.core.case import Case
 from fcw_ros.core.driver import BrakeCommand
 from fcw_ros.core.errors import CaseError, FcwError, FormatError, ParameterError
 from fcw_ros.core.evaluate import make_record, OutcomeRecord
 from fcw_ros.core.outcome import evaluate_brakes, Outcome
-from fcw_ros.core.results import (OutcomeWriter, read_outcomes_csv, summarize,
-                                  write_outcomes_csv, write_summary_csv)
+from fcw_ros.core.results import (
+    OutcomeWriter,
+    read_outcomes_csv,
+    summarize,
+    write_outcomes_csv,
+    write_summary_csv,
+)
 from fcw_ros.io.bag import BagRecorder, FCW_TOPICS
-from fcw_ros.io.messages import (brake_commands_from_msg, DecodedScenario, outcomes_to_msg,
-                                 peek_case_id, SHARED_SCENARIO_DECODER, warnings_from_msg)
-from fcw_ros.nodes.common import (BRAKE_COMMANDS_TOPIC, DEFAULT_QOS_DEPTH, DETECTIONS_TOPIC,
-                                  finite, NodeInterface, OUTCOMES_TOPIC, Param, PendingCases,
-                                  pipeline_qos, QOS_DEPTH_DESCRIPTION, run_node,
-                                  SCENARIO_TOPIC, ValidatedNode, WARNINGS_TOPIC)
-from fcw_msgs.msg import BrakeCommands, Detections, Outcomes, Scenario, Warnings
+from fcw_ros.io.cdr import decode_warnings, encode_outcomes
+from fcw_ros.io.messages import (
+    brake_commands_from_msg,
+    DecodedScenario,
+    peek_case_id,
+    SHARED_SCENARIO_DECODER,
+    warnings_from_msg,
+)
+from fcw_ros.nodes.common import (
+    BRAKE_COMMANDS_TOPIC,
+    DEFAULT_QOS_DEPTH,
+    DETECTIONS_TOPIC,
+    finite,
+    NodeInterface,
+    OUTCOMES_TOPIC,
+    Param,
+    PendingCases,
+    pipeline_qos,
+    QOS_DEPTH_DESCRIPTION,
+    run_node,
+    SCENARIO_TOPIC,
+    ValidatedNode,
+    WARNINGS_TOPIC,
+)
 
 __all__ = ['CaseResult', 'EVALUATOR_PARAMS', 'EvaluatorNode', 'INTERFACE', 'evaluate_commands',
            'main']
@@ -190,16 +214,17 @@ class EvaluatorNode(ValidatedNode):
         """Record the detections (they are not needed for the outcome)."""
         self._record(DETECTIONS_TOPIC, raw)
         if self.bag is not None:
-            try:
+            with contextlib.suppress(ValueError):
                 self._detections_seen.add(peek_case_id(raw))
-            except ValueError:
-                pass
 
     def on_scenario(self, raw: bytes) -> None:
         """Record and validate a scenario; answer a malformed one with an invalid outcome."""
         self._record(SCENARIO_TOPIC, raw)
         decoded = SHARED_SCENARIO_DECODER.decode(raw, source=SCENARIO_TOPIC)
         msg, case, exc = decoded.msg, decoded.case, decoded.error
+        if msg is None:   # not even a Scenario: no index to answer for
+            self.get_logger().error(f'ignoring undecodable scenario: {exc}')
+            return
         self._note_count(int(msg.count))
         if case is None:
             assert exc is not None
@@ -213,13 +238,17 @@ class EvaluatorNode(ValidatedNode):
     def on_warnings(self, raw: bytes) -> None:
         """Record the warnings and keep them for the warning times of the records."""
         self._record(WARNINGS_TOPIC, raw)
-        msg = deserialize_message(raw, Warnings)
+        try:
+            msg = decode_warnings(raw)
+        except ValueError as exc:
+            self.get_logger().error(f'ignoring undecodable warnings: {exc}')
+            return
         self._join(str(msg.case_id), 'warnings', msg)
 
     def on_brake_commands(self, raw: bytes) -> None:
         """Record the brake commands; evaluate the case once all its parts are there."""
         self._record(BRAKE_COMMANDS_TOPIC, raw)
-        msg = deserialize_message(raw, BrakeCommands)
+        msg = deserialize_message(raw, BrakeCommands)   # rclpy: faster here (string column)
         self._join(str(msg.case_id), 'commands', msg)
 
     def _join(self, case_id: str, part: str, value: Any) -> None:
@@ -257,7 +286,7 @@ class EvaluatorNode(ValidatedNode):
         outcomes = evaluate_commands(case, [command for _, _, command in commands],
                                      decoded=decoded)
         records = []
-        for (fov, trigger, command), outcome in zip(commands, outcomes):
+        for (fov, trigger, command), outcome in zip(commands, outcomes, strict=True):
             warning = warnings.get((fov, trigger))
             if warning is None:
                 raise CaseError(case.case_id, 'commands',
@@ -272,10 +301,9 @@ class EvaluatorNode(ValidatedNode):
             self.expected_count = count
 
     def _finish(self, result: CaseResult, *, scenario: str, weight: float) -> None:
-        msg = outcomes_to_msg(result.case_id, scenario, weight, result.records,
-                              valid=result.valid, error=result.error, stamp=self.stamp(),
+        raw = encode_outcomes(result.case_id, scenario, weight, result.records,
+                              valid=result.valid, error=result.error, stamp=self.stamp_pair(),
                               frame_id=self.p['frame_id'])
-        raw = serialize_message(msg)
         self.publisher.publish(raw)
         self._record(OUTCOMES_TOPIC, raw)
         if self.writer is not None and result.records:

@@ -14,14 +14,24 @@ from __future__ import annotations
 from collections.abc import Sequence
 from typing import Any
 
+from fcw_msgs.msg import Detections, Warnings
 from fcw_ros.core.errors import CaseError
 from fcw_ros.core.fcw import warn_many
 from fcw_ros.core.params import check_trigger, PAPER_GRID
-from fcw_ros.io.messages import detected_from_msg, warnings_to_msg
-from fcw_ros.nodes.common import (DEFAULT_QOS_DEPTH, DETECTIONS_TOPIC, float_list,
-                                  NodeInterface, Param, pipeline_qos, QOS_DEPTH_DESCRIPTION,
-                                  run_node, ValidatedNode, WARNINGS_TOPIC)
-from fcw_msgs.msg import Detections, Warnings
+from fcw_ros.io.cdr import decode_detections, encode_warnings
+from fcw_ros.io.messages import detected_from_msg
+from fcw_ros.nodes.common import (
+    DEFAULT_QOS_DEPTH,
+    DETECTIONS_TOPIC,
+    float_list,
+    NodeInterface,
+    Param,
+    pipeline_qos,
+    QOS_DEPTH_DESCRIPTION,
+    run_node,
+    ValidatedNode,
+    WARNINGS_TOPIC,
+)
 
 __all__ = ['FCW_PARAMS', 'FcwNode', 'INTERFACE', 'main']
 
@@ -57,20 +67,21 @@ class FcwNode(ValidatedNode):
         qos = pipeline_qos(self.p['qos_depth'])
         self.publisher = self.create_publisher(Warnings, WARNINGS_TOPIC, qos)
         self.subscription = self.create_subscription(Detections, DETECTIONS_TOPIC,
-                                                     self.on_detections, qos)
+                                                     self.on_detections, qos, raw=True)
         self.cases_done = 0
 
-    def on_detections(self, msg: Detections) -> None:
-        """Warn for every FOV x trigger of one case and publish."""
+    def on_detections(self, raw: bytes) -> None:
+        """Warn for every FOV x trigger of one (serialised) detections message and publish."""
         try:
+            msg = decode_detections(raw)
             t, series = detected_from_msg(msg)
-        except CaseError as exc:
+        except (CaseError, ValueError) as exc:
             self.get_logger().error(f'skipping malformed detections: {exc}')
             return
         triggers = self.p['triggers_s']
         warnings = [(fov, warning) for fov, detected in series
                     for warning in warn_many(t, detected, triggers)]
-        self.publisher.publish(warnings_to_msg(msg.case_id, warnings, stamp=self.stamp(),
+        self.publisher.publish(encode_warnings(msg.case_id, warnings, stamp=self.stamp_pair(),
                                                frame_id=self.p['frame_id']))
         self.cases_done += 1
 

@@ -14,14 +14,24 @@ from __future__ import annotations
 from collections.abc import Sequence
 from typing import Any
 
-from fcw_ros.core.params import (check_fov, DEFAULT_RANGE_M, PAPER_GRID, SensorParams,
-                                 VISIBILITIES)
-from fcw_ros.core.sensor import detect_many
-from fcw_ros.io.messages import detections_to_msg, SHARED_SCENARIO_DECODER
-from fcw_ros.nodes.common import (DEFAULT_QOS_DEPTH, DETECTIONS_TOPIC, finite, float_list,
-                                  NodeInterface, Param, pipeline_qos, QOS_DEPTH_DESCRIPTION,
-                                  run_node, SCENARIO_TOPIC, ValidatedNode)
 from fcw_msgs.msg import Detections, Scenario
+from fcw_ros.core.params import check_fov, DEFAULT_RANGE_M, PAPER_GRID, SensorParams, VISIBILITIES
+from fcw_ros.core.sensor import detect_many
+from fcw_ros.io.cdr import encode_detections
+from fcw_ros.io.messages import SHARED_SCENARIO_DECODER
+from fcw_ros.nodes.common import (
+    DEFAULT_QOS_DEPTH,
+    DETECTIONS_TOPIC,
+    finite,
+    float_list,
+    NodeInterface,
+    Param,
+    pipeline_qos,
+    QOS_DEPTH_DESCRIPTION,
+    run_node,
+    SCENARIO_TOPIC,
+    ValidatedNode,
+)
 
 __all__ = ['INTERFACE', 'SENSOR_PARAMS', 'SensorNode', 'main']
 
@@ -96,9 +106,9 @@ class SensorNode(ValidatedNode):
         p = self.p
         series = detect_many(case, p['fovs_deg'], range_m=p['range_m'], mount_x=p['mount_x'],
                              mount_y=p['mount_y'], visibility=p['visibility'])
-        self.publisher.publish(detections_to_msg(
+        self.publisher.publish(encode_detections(
             case.case_id, case.t, series, range_m=p['range_m'], mount_x=p['mount_x'],
-            mount_y=p['mount_y'], visibility=p['visibility'], stamp=self.stamp(),
+            mount_y=p['mount_y'], visibility=p['visibility'], stamp=self.stamp_pair(),
             frame_id=p['frame_id']))
         self.cases_done += 1
 

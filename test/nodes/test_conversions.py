@@ -6,21 +6,22 @@ from __future__ import annotations
 
 import array
 import math
+import struct
 
 import numpy as np
 import pytest
 
 pytest.importorskip('rclpy')
-from rclpy.serialization import deserialize_message, serialize_message  # noqa: E402
+from rclpy.serialization import deserialize_message, serialize_message
 
-from fcw_msgs import msg as fm  # noqa: E402
-from fcw_ros.core.driver import brake_command  # noqa: E402
-from fcw_ros.core.errors import CaseError  # noqa: E402
-from fcw_ros.core.evaluate import evaluate_case  # noqa: E402
-from fcw_ros.core.fcw import warn  # noqa: E402
-from fcw_ros.core.sensor import detect_many  # noqa: E402
-from fcw_ros.io import messages as conv  # noqa: E402
-from nodes_helpers import occluded_case, SMALL_GRID, small_cases, with_occluder  # noqa: E402
+from fcw_msgs import msg as fm
+from fcw_ros.core.driver import brake_command
+from fcw_ros.core.errors import CaseError
+from fcw_ros.core.evaluate import evaluate_case
+from fcw_ros.core.fcw import warn
+from fcw_ros.core.sensor import detect_many
+from fcw_ros.io import messages as conv
+from nodes_helpers import occluded_case, small_cases, SMALL_GRID, with_occluder
 
 
 def _same_case(a, b) -> None:
@@ -32,7 +33,7 @@ def _same_case(a, b) -> None:
             np.testing.assert_array_equal(getattr(agent_a.track, name),
                                           getattr(agent_b.track, name))
     assert [(o.id, o.kind) for o in a.occluders] == [(o.id, o.kind) for o in b.occluders]
-    for oa, ob in zip(a.occluders, b.occluders):
+    for oa, ob in zip(a.occluders, b.occluders, strict=True):
         np.testing.assert_array_equal(oa.polygon, ob.polygon)
 
 
@@ -102,6 +103,25 @@ def test_decoder_memoises_by_content_and_keeps_errors() -> None:
     assert decoder.decode(good) is not first
 
 
+def test_decoder_tells_apart_scenarios_that_begin_alike() -> None:
+    """Same header, id and length, other numbers further on: two entries, never confused."""
+    decoder = conv.ScenarioDecoder(capacity=4)
+    case = small_cases()[1]
+    raw_a = serialize_message(conv.case_to_scenario(case))
+    last_x = struct.pack('<d', case.cyclist.track.x[-1])
+    where = raw_a.rfind(last_x)    # the cyclist's last x, far beyond the key bytes
+    assert where > decoder.KEY_BYTES
+    raw_b = raw_a[:where] + struct.pack('<d', case.cyclist.track.x[-1] + 0.25) + \
+        raw_a[where + 8:]
+    decoded_a, decoded_b = decoder.decode(raw_a), decoder.decode(raw_b)
+    assert decoded_a is not decoded_b and (decoder.hits, decoder.misses) == (0, 2)
+    assert np.array_equal(decoded_a.case.cyclist.track.x, case.cyclist.track.x)
+    assert decoded_b.case.cyclist.track.x[-1] == case.cyclist.track.x[-1] + 0.25
+    assert np.array_equal(decoded_b.case.cyclist.track.x[:-1], case.cyclist.track.x[:-1])
+    assert decoder.decode(bytes(bytearray(raw_b))) is decoded_b
+    assert decoder.decode(raw_a) is decoded_a and decoder.hits == 2
+
+
 @pytest.mark.parametrize('frame_id', ['', 'm', 'ma', 'map', 'mapx', 'a_longer_frame'])
 def test_peek_case_id_matches_full_decoding(frame_id: str) -> None:
     for msg in (fm.Scenario(case_id='CN-0001'), fm.Detections(case_id='x'),
@@ -125,7 +145,7 @@ def test_detections_round_trip_and_fcw_view() -> None:
         [(40.0, 1.5, -0.2, 'any_point')] * 2
     t, decoded = conv.detections_from_msg(back)
     np.testing.assert_array_equal(t, case.t)
-    for want, got, ser in zip(series, decoded, back.series):
+    for want, got, ser in zip(series, decoded, back.series, strict=True):
         assert got.fov_deg == want.fov_deg
         for name in ('in_range', 'in_fov', 'occluded', 'detected'):
             assert getattr(got, name).dtype == np.bool_
@@ -136,7 +156,7 @@ def test_detections_round_trip_and_fcw_view() -> None:
             assert ser.first_detection_time == case.t[hits[0]]
     assert any(s.occluded.any() for s in series), 'the test case should be occluded sometimes'
     _, view = conv.detected_from_msg(back)
-    for (fov, detected), want in zip(view, series):
+    for (fov, detected), want in zip(view, series, strict=True):
         assert fov == want.fov_deg
         np.testing.assert_array_equal(detected, want.detected)
 

@@ -1,0 +1,518 @@
+# Copyright 2026 The fcw_ros Authors
+# SPDX-License-Identifier: Apache-2.0
+"""Plain CDR, the serialisation of ROS 2 messages, for the ``fcw_msgs`` types, with numpy.
+
+The nodes of the graph publish and subscribe serialised messages (``raw``): building an
+rclpy message object field by field, having rclpy convert it, and the reverse on the other
+side, cost more than the computation of a node. The functions here write the CDR bytes
+straight from the core's arrays and read them back as numpy views (``np.frombuffer``), for
+exactly the layouts of ``msg_defs/msg``; the bytes are those rclpy, rosbags and mcap_ros2
+read and write (little-endian encapsulation ``00 01 00 00``; every primitive aligned to
+its size from the start of the payload; a sequence is its ``uint32`` length and then its
+elements, aligned only when there is at least one; a string is its ``uint32`` length with
+the terminating NUL, its UTF-8 bytes and the NUL). Padding is written as zeros.
+
+Readers accept both endiannesses and raise :class:`ValueError` on bytes that end too early.
+The ``decode_*`` functions return light objects with the field names of the messages, so
+the readers of :mod:`fcw_ros.io.messages` (``scenario_to_case``, ``warnings_from_msg``,
+...) accept them as they accept rclpy and rosbags messages. A test checks every encoder
+and decoder against rclpy's own serialisation.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+import struct
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+__all__ = [
+    'CdrReader',
+    'CdrWriter',
+    'Stamp',
+    'decode_brake_commands',
+    'decode_detections',
+    'decode_outcomes',
+    'decode_scenario',
+    'decode_warnings',
+    'encode_brake_commands',
+    'encode_detections',
+    'encode_outcomes',
+    'encode_scenario',
+    'encode_warnings',
+]
+
+Stamp = tuple[int, int]
+"""``(sec, nanosec)`` of a ``builtin_interfaces/Time``."""
+
+_LE = b'\x00\x01\x00\x00'
+_ZEROS = bytes(8)
+_I32 = struct.Struct('<i')
+_U32 = struct.Struct('<I')
+_F64 = struct.Struct('<d')
+_TIME = struct.Struct('<iI')
+# The few distinct strings of the tables (outcomes, reasons), encoded once.
+_ENCODED: dict[str, bytes] = {}
+_DECODED: dict[bytes, str] = {name.encode(): name for name in (
+    '', 'avoided', 'mitigated', 'no_effect', 'not_detected', 'brake_after_impact',
+    'original_brake_earlier', 'no_speed_reduction')}
+
+
+class CdrWriter:
+    """Little-endian CDR, written as a list of byte blocks joined once at the end."""
+
+    __slots__ = ('_parts', '_pos')
+
+    def __init__(self) -> None:
+        self._parts: list[bytes] = [_LE]
+        self._pos = 0   # offset in the payload (alignment counts from there)
+
+    def _align(self, size: int) -> None:
+        pad = -self._pos % size
+        if pad:
+            self._parts.append(_ZEROS[:pad])
+            self._pos += pad
+
+    def _put(self, data: bytes) -> None:
+        self._parts.append(data)
+        self._pos += len(data)
+
+    def header(self, stamp: Stamp, frame_id: str) -> None:
+        """A ``std_msgs/Header`` (the payload starts aligned)."""
+        self._align(4)
+        self._put(_TIME.pack(int(stamp[0]), int(stamp[1])))
+        self.string(frame_id)
+
+    def uint32(self, value: int) -> None:
+        self._align(4)
+        self._put(_U32.pack(value))
+
+    def float64(self, value: float) -> None:
+        self._align(8)
+        self._put(_F64.pack(value))
+
+    def float64s(self, *values: float) -> None:
+        """Several float64 fields in a row."""
+        self._align(8)
+        self._put(struct.pack(f'<{len(values)}d', *values))
+
+    def boolean(self, value: bool) -> None:
+        self._put(b'\x01' if value else b'\x00')
+
+    def string(self, value: str) -> None:
+        data = value.encode('utf-8') + b'\x00'
+        self._align(4)
+        self._put(_U32.pack(len(data)) + data)
+
+    def float64_array(self, values: Any) -> None:
+        """A ``float64[]`` from anything numpy turns into a 1-D float array."""
+        arr = np.ascontiguousarray(values, dtype='<f8')
+        self.uint32(arr.shape[0])
+        if arr.shape[0]:
+            self._align(8)
+            self._put(arr.tobytes())
+
+    def float64_list(self, values: Sequence[float]) -> None:
+        """A ``float64[]`` from a short list of Python floats (cheaper than numpy for it)."""
+        count = len(values)
+        self.uint32(count)
+        if count:
+            self._align(8)
+            self._put(struct.pack(f'<{count}d', *values))
+
+    def bool_list(self, values: Sequence[bool]) -> None:
+        """A ``bool[]`` from a list of Python booleans."""
+        self.uint32(len(values))
+        if values:
+            self._put(bytes(values))
+
+    def uint8_array(self, values: Any) -> None:
+        """A ``uint8[]`` (or ``bool[]``: the same bytes) from numbers or booleans."""
+        arr = np.ascontiguousarray(values)
+        if arr.dtype != np.uint8:
+            arr = arr.astype(np.uint8)
+        self.uint32(arr.shape[0])
+        if arr.shape[0]:
+            self._put(arr.tobytes())
+
+    bool_array = uint8_array
+
+    def string_array(self, values: Sequence[str]) -> None:
+        self.uint32(len(values))
+        pos = self._pos
+        chunks = []
+        for value in values:
+            encoded = _ENCODED.get(value)
+            if encoded is None:
+                data = value.encode('utf-8') + b'\x00'
+                encoded = _U32.pack(len(data)) + data
+                if len(_ENCODED) < 1024:
+                    _ENCODED[value] = encoded
+            pad = -pos % 4
+            if pad:
+                chunks.append(_ZEROS[:pad])
+            chunks.append(encoded)
+            pos += pad + len(encoded)
+        self._parts.append(b''.join(chunks))
+        self._pos = pos
+
+    def getvalue(self) -> bytes:
+        """The serialised message (encapsulation header included)."""
+        return b''.join(self._parts)
+
+
+class CdrReader:
+    """Reads CDR bytes (either endianness) field by field; arrays are numpy views.
+
+    :param data: the serialised message, encapsulation header first
+    :raises ValueError: when it is not a plain CDR encapsulation
+    """
+
+    __slots__ = ('_data', '_pos', '_end', '_i32', '_u32', '_f64', '_time', '_f64_dtype')
+
+    def __init__(self, data: bytes | bytearray | memoryview):
+        data = bytes(data)   # no copy for bytes
+        self._data = data
+        if len(data) < 4 or data[0] != 0 or data[1] not in (0, 1):
+            raise ValueError('not a CDR-encoded message')
+        little = data[1] == 1
+        order = '<' if little else '>'
+        self._i32 = _I32 if little else struct.Struct('>i')
+        self._u32 = _U32 if little else struct.Struct('>I')
+        self._f64 = _F64 if little else struct.Struct('>d')
+        self._time = _TIME if little else struct.Struct('>iI')
+        self._f64_dtype = np.dtype(order + 'f8')
+        self._pos = 4
+        self._end = len(data)
+
+    def _align(self, size: int) -> None:
+        self._pos += -(self._pos - 4) % size
+
+    def _take(self, size: int) -> int:
+        start = self._pos
+        if start + size > self._end:
+            raise ValueError(f'serialised message ends at byte {self._end}, needs '
+                             f'{start + size}')
+        self._pos = start + size
+        return start
+
+    def header(self) -> tuple[Stamp, str]:
+        self._align(4)
+        sec, nanosec = self._time.unpack_from(self._data, self._take(8))
+        return (sec, nanosec), self.string()
+
+    def uint32(self) -> int:
+        self._align(4)
+        return self._u32.unpack_from(self._data, self._take(4))[0]
+
+    def float64(self) -> float:
+        self._align(8)
+        return self._f64.unpack_from(self._data, self._take(8))[0]
+
+    def boolean(self) -> bool:
+        return self._data[self._take(1)] != 0
+
+    def string(self) -> str:
+        size = self.uint32()
+        start = self._take(size)
+        end = start + size - 1 if size else start
+        return bytes(self._data[start:end]).decode('utf-8')
+
+    def float64_array(self) -> NDArray[np.float64]:
+        """A read-only ``float64`` view (native byte order: a copy if the data is not)."""
+        count = self.uint32()
+        if not count:
+            return np.empty(0, dtype=np.float64)
+        self._align(8)
+        start = self._take(8 * count)
+        arr = np.frombuffer(self._data, dtype=self._f64_dtype, count=count, offset=start)
+        return arr if arr.dtype.isnative else arr.astype(np.float64)
+
+    def uint8_array(self) -> NDArray[np.uint8]:
+        count = self.uint32()
+        start = self._take(count)
+        return np.frombuffer(self._data, dtype=np.uint8, count=count, offset=start)
+
+    def bool_array(self) -> NDArray[np.bool_]:
+        return self.uint8_array() != 0
+
+    def float64_list(self) -> list[float]:
+        """A ``float64[]`` as a list of Python floats (cheaper than numpy for short tables)."""
+        count = self.uint32()
+        if not count:
+            return []
+        self._align(8)
+        start = self._take(8 * count)
+        order = '<' if self._f64 is _F64 else '>'
+        return list(struct.unpack_from(f'{order}{count}d', self._data, start))
+
+    def bool_list(self) -> list[bool]:
+        count = self.uint32()
+        start = self._take(count)
+        return [value != 0 for value in self._data[start:start + count]]
+
+    def string_array(self) -> list[str]:
+        count = self.uint32()
+        data, pos, unpack, known = self._data, self._pos, self._u32.unpack_from, _DECODED
+        out = []
+        try:
+            for _ in range(count):
+                pos += -(pos - 4) & 3
+                start = pos + 4
+                pos = start + unpack(data, pos)[0]
+                text = data[start:pos - 1]
+                name = known.get(text)
+                out.append(name if name is not None else text.decode('utf-8'))
+        except struct.error:
+            pos = self._end + 1
+        if pos > self._end:
+            raise ValueError(f'serialised message ends at byte {self._end}, needs {pos}')
+        self._pos = pos
+        return out
+
+
+class Fields:
+    """A decoded message or sub-message: its fields as attributes (read-only by convention)."""
+
+    def __init__(self, **fields: Any):
+        self.__dict__.update(fields)
+
+    def __getattr__(self, name: str) -> Any:   # only for names that are not fields
+        raise AttributeError(f'no field {name!r}')
+
+    def __repr__(self) -> str:
+        return f'Fields({", ".join(sorted(self.__dict__))})'
+
+
+def _stamp_fields(stamp: Stamp, frame_id: str) -> Fields:
+    return Fields(stamp=Fields(sec=stamp[0], nanosec=stamp[1]), frame_id=frame_id)
+
+
+# --------------------------------------------------------------------------- Scenario
+
+def encode_scenario(case: Any, *, index: int = 0, count: int = 1, source: str = '',
+                    frame_id: str = 'map', stamp: Stamp = (0, 0)) -> bytes:
+    """The serialised ``fcw_msgs/Scenario`` of a :class:`~fcw_ros.core.case.Case`.
+
+    The same message as :func:`fcw_ros.io.messages.case_to_scenario` builds.
+    """
+    out = CdrWriter()
+    out.header(stamp, frame_id)
+    out.string(case.case_id)
+    out.string(case.scenario)
+    out.float64(float(case.weight))
+    braked = case.original_brake_time is not None
+    out.boolean(braked)
+    out.float64(float(case.original_brake_time) if braked else 0.0)
+    for agent in (case.car, case.cyclist):
+        out.float64s(float(agent.length), float(agent.width))
+        track = agent.track
+        for values in (track.t, track.x, track.y, track.yaw, track.speed):
+            out.float64_array(values)
+    out.uint32(len(case.occluders))
+    for occluder in case.occluders:
+        out.string(occluder.id)
+        out.string(occluder.kind)
+        out.float64_array(occluder.polygon[:, 0])
+        out.float64_array(occluder.polygon[:, 1])
+    out.string(source)
+    out.uint32(int(index))
+    out.uint32(int(count))
+    return out.getvalue()
+
+
+def _agent(reader: CdrReader) -> Fields:
+    length = reader.float64()
+    width = reader.float64()
+    return Fields(length=length, width=width, t=reader.float64_array(),
+                  x=reader.float64_array(), y=reader.float64_array(),
+                  yaw=reader.float64_array(), speed=reader.float64_array())
+
+
+def decode_scenario(data: bytes) -> Fields:
+    """The fields of a serialised ``fcw_msgs/Scenario`` (arrays as numpy views).
+
+    :raises ValueError: on bytes that are not a whole Scenario
+    """
+    reader = CdrReader(data)
+    stamp, frame_id = reader.header()
+    case_id = reader.string()
+    scenario = reader.string()
+    weight = reader.float64()
+    has_brake = reader.boolean()
+    brake_time = reader.float64()
+    car = _agent(reader)
+    cyclist = _agent(reader)
+    occluders = [Fields(id=reader.string(), kind=reader.string(), x=reader.float64_array(),
+                        y=reader.float64_array()) for _ in range(reader.uint32())]
+    source = reader.string()
+    return Fields(header=_stamp_fields(stamp, frame_id), case_id=case_id, scenario=scenario,
+                  weight=weight, has_original_brake=has_brake, original_brake_time=brake_time,
+                  car=car, cyclist=cyclist, occluders=occluders, source=source,
+                  index=reader.uint32(), count=reader.uint32())
+
+
+# --------------------------------------------------------------------------- Detections
+
+def encode_detections(case_id: str, t: Any, detections: Sequence[Any], *, range_m: float,
+                      mount_x: float, mount_y: float, visibility: str,
+                      stamp: Stamp = (0, 0), frame_id: str = 'map') -> bytes:
+    """The serialised ``fcw_msgs/Detections`` of one case (as
+    :func:`fcw_ros.io.messages.detections_to_msg` builds it)."""
+    t = np.asarray(t, dtype=np.float64)
+    out = CdrWriter()
+    out.header(stamp, frame_id)
+    out.string(case_id)
+    out.float64_array(t)
+    out.uint32(len(detections))
+    for det in detections:
+        out.float64s(float(det.fov_deg), float(range_m), float(mount_x), float(mount_y))
+        out.string(visibility)
+        for flags in (det.in_range, det.in_fov, det.occluded, det.detected):
+            out.uint8_array(flags)
+        first = int(np.argmax(det.detected)) if det.detected.shape[0] else 0
+        seen = bool(det.detected.shape[0]) and bool(det.detected[first])
+        out.boolean(seen)
+        out.float64(float(t[first]) if seen else 0.0)
+    return out.getvalue()
+
+
+def decode_detections(data: bytes) -> Fields:
+    """The fields of a serialised ``fcw_msgs/Detections`` (flag arrays as ``uint8``).
+
+    :raises ValueError: on bytes that are not a whole Detections
+    """
+    reader = CdrReader(data)
+    stamp, frame_id = reader.header()
+    case_id = reader.string()
+    t = reader.float64_array()
+    series = []
+    for _ in range(reader.uint32()):
+        fov_deg = reader.float64()
+        range_m = reader.float64()
+        mount_x = reader.float64()
+        mount_y = reader.float64()
+        series.append(Fields(
+            fov_deg=fov_deg, range_m=range_m, mount_x=mount_x, mount_y=mount_y,
+            visibility=reader.string(), in_range=reader.uint8_array(),
+            in_fov=reader.uint8_array(), occluded=reader.uint8_array(),
+            detected=reader.uint8_array(), ever_detected=reader.boolean(),
+            first_detection_time=reader.float64()))
+    return Fields(header=_stamp_fields(stamp, frame_id), case_id=case_id, t=t, series=series)
+
+
+# --------------------------------------------------------------------------- Warnings
+
+def encode_warnings(case_id: str, warnings: Sequence[tuple[float, Any]], *,
+                    stamp: Stamp = (0, 0), frame_id: str = 'map') -> bytes:
+    """The serialised ``fcw_msgs/Warnings`` table (as
+    :func:`fcw_ros.io.messages.warnings_to_msg` builds it)."""
+    out = CdrWriter()
+    out.header(stamp, frame_id)
+    out.string(case_id)
+    out.float64_list([float(fov) for fov, _ in warnings])
+    out.float64_list([float(w.trigger_ttc_s) for _, w in warnings])
+    out.bool_list([w.warning_time_s is not None for _, w in warnings])
+    out.float64_list([0.0 if w.warning_time_s is None else float(w.warning_time_s)
+                      for _, w in warnings])
+    out.float64_list([0.0 if w.delay_s is None else float(w.delay_s) for _, w in warnings])
+    return out.getvalue()
+
+
+def decode_warnings(data: bytes) -> Fields:
+    """The fields of a serialised ``fcw_msgs/Warnings``.
+
+    :raises ValueError: on bytes that are not a whole Warnings
+    """
+    reader = CdrReader(data)
+    stamp, frame_id = reader.header()
+    return Fields(header=_stamp_fields(stamp, frame_id), case_id=reader.string(),
+                  fov_deg=reader.float64_list(), trigger_ttc_s=reader.float64_list(),
+                  issued=reader.bool_list(), warning_time=reader.float64_list(),
+                  delay=reader.float64_list())
+
+
+# --------------------------------------------------------------------------- BrakeCommands
+
+def encode_brake_commands(case_id: str, commands: Sequence[tuple[float, float, Any]], *,
+                          stamp: Stamp = (0, 0), frame_id: str = 'map') -> bytes:
+    """The serialised ``fcw_msgs/BrakeCommands`` table (as
+    :func:`fcw_ros.io.messages.brake_commands_to_msg` builds it)."""
+    out = CdrWriter()
+    out.header(stamp, frame_id)
+    out.string(case_id)
+    out.float64_list([float(fov) for fov, _, _ in commands])
+    out.float64_list([float(trigger) for _, trigger, _ in commands])
+    out.float64_list([float(c.reaction_s) for _, _, c in commands])
+    out.bool_list([c.brake_time_s is not None for _, _, c in commands])
+    out.float64_list([0.0 if c.brake_time_s is None else float(c.brake_time_s)
+                      for _, _, c in commands])
+    out.float64_list([float(c.decel_mps2) for _, _, c in commands])
+    out.bool_list([c.reason == '' for _, _, c in commands])
+    out.string_array([c.reason for _, _, c in commands])
+    return out.getvalue()
+
+
+def decode_brake_commands(data: bytes) -> Fields:
+    """The fields of a serialised ``fcw_msgs/BrakeCommands``.
+
+    :raises ValueError: on bytes that are not a whole BrakeCommands
+    """
+    reader = CdrReader(data)
+    stamp, frame_id = reader.header()
+    return Fields(header=_stamp_fields(stamp, frame_id), case_id=reader.string(),
+                  fov_deg=reader.float64_list(), trigger_ttc_s=reader.float64_list(),
+                  reaction_s=reader.float64_list(), has_brake_time=reader.bool_list(),
+                  brake_time=reader.float64_list(), deceleration=reader.float64_list(),
+                  applies=reader.bool_list(), reason=reader.string_array())
+
+
+# --------------------------------------------------------------------------- Outcomes
+
+def encode_outcomes(case_id: str, scenario: str, weight: float, records: Sequence[Any], *,
+                    valid: bool = True, error: str = '', stamp: Stamp = (0, 0),
+                    frame_id: str = 'map') -> bytes:
+    """The serialised ``fcw_msgs/Outcomes`` table of one case (as
+    :func:`fcw_ros.io.messages.outcomes_to_msg` builds it)."""
+    out = CdrWriter()
+    out.header(stamp, frame_id)
+    out.string(case_id)
+    out.string(scenario)
+    out.float64(float(weight))
+    out.boolean(valid)
+    out.string(error)
+    out.float64_list([float(r.fov_deg) for r in records])
+    out.float64_list([float(r.trigger_ttc_s) for r in records])
+    out.float64_list([float(r.reaction_s) for r in records])
+    out.string_array([r.outcome for r in records])
+    out.string_array([r.reason for r in records])
+    out.bool_list([r.warning_time_s is not None for r in records])
+    out.float64_list([0.0 if r.warning_time_s is None else float(r.warning_time_s)
+                      for r in records])
+    out.bool_list([r.brake_time_s is not None for r in records])
+    out.float64_list([0.0 if r.brake_time_s is None else float(r.brake_time_s)
+                      for r in records])
+    out.float64_list([float(r.original_impact_speed_mps) for r in records])
+    out.float64_list([float(r.impact_speed_mps) for r in records])
+    out.float64_list([float(r.speed_reduction_mps) for r in records])
+    return out.getvalue()
+
+
+def decode_outcomes(data: bytes) -> Fields:
+    """The fields of a serialised ``fcw_msgs/Outcomes``.
+
+    :raises ValueError: on bytes that are not a whole Outcomes
+    """
+    reader = CdrReader(data)
+    stamp, frame_id = reader.header()
+    return Fields(header=_stamp_fields(stamp, frame_id), case_id=reader.string(),
+                  scenario=reader.string(), weight=reader.float64(), valid=reader.boolean(),
+                  error=reader.string(), fov_deg=reader.float64_list(),
+                  trigger_ttc_s=reader.float64_list(), reaction_s=reader.float64_list(),
+                  outcome=reader.string_array(), reason=reader.string_array(),
+                  has_warning_time=reader.bool_list(), warning_time=reader.float64_list(),
+                  has_brake_time=reader.bool_list(), brake_time=reader.float64_list(),
+                  original_impact_speed=reader.float64_list(),
+                  impact_speed=reader.float64_list(), speed_reduction=reader.float64_list())

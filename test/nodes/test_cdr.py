@@ -1,0 +1,168 @@
+# Copyright 2026 The fcw_ros Authors
+# SPDX-License-Identifier: Apache-2.0
+"""The CDR encoders and decoders of the nodes against rclpy's and rosbags' serialisation."""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from typing import Any
+
+import numpy as np
+import pytest
+
+pytest.importorskip('rclpy')
+from builtin_interfaces.msg import Time
+from rclpy.serialization import deserialize_message, serialize_message
+
+from fcw_msgs import msg as fm
+from fcw_ros.core.case import Case, Occluder
+from fcw_ros.core.driver import brake_command
+from fcw_ros.core.evaluate import evaluate_case_by_stages, OutcomeRecord
+from fcw_ros.core.fcw import warn
+from fcw_ros.core.sensor import detect_many
+from fcw_ros.io import cdr, messages as conv
+from fcw_ros.io.bag import fcw_typestore
+from nodes_helpers import braking_case, occluded_case, small_cases, SMALL_GRID
+
+STAMP = (1_797_000_123, 456_789_012)
+TIME = Time(sec=STAMP[0], nanosec=STAMP[1])
+
+
+def _cases() -> list[Case]:
+    base = small_cases(3)[0]
+    unicode = Case('ünï-çødé-1', base.scenario, 2.5, base.car, base.cyclist,
+                   (Occluder('wall-ä', 'building', np.array([[0.0, 0.0], [1.0, 0.0],
+                                                             [0.5, 1.0]])),),
+                   None, {})
+    return [*small_cases(3), occluded_case(), braking_case(), unicode]
+
+
+def _parts(case: Case) -> dict[str, Any]:
+    series = detect_many(case, SMALL_GRID.fovs_deg)
+    warnings = [(det.fov_deg, warn(case.t, det.detected, trigger))
+                for det in series for trigger in SMALL_GRID.triggers_s]
+    commands = [(fov, w.trigger_ttc_s, brake_command(case, w, reaction, SMALL_GRID.decel_mps2))
+                for fov, w in warnings for reaction in SMALL_GRID.reactions_s]
+    return {'series': series, 'warnings': warnings, 'commands': commands,
+            'records': evaluate_case_by_stages(case, SMALL_GRID)}
+
+
+# (message type, rclpy message from the conversion functions, our encoder) per message
+BUILDERS: dict[str, tuple[Any, Callable[..., Any], Callable[..., bytes]]] = {
+    'Scenario': (
+        fm.Scenario,
+        lambda c, p: conv.case_to_scenario(c, index=4, count=9, source='src ü', stamp=TIME,
+                                           frame_id='world'),
+        lambda c, p: cdr.encode_scenario(c, index=4, count=9, source='src ü', stamp=STAMP,
+                                         frame_id='world')),
+    'Detections': (
+        fm.Detections,
+        lambda c, p: conv.detections_to_msg(c.case_id, c.t, p['series'], range_m=40.0,
+                                            mount_x=1.5, mount_y=-0.25, visibility='any_point',
+                                            stamp=TIME),
+        lambda c, p: cdr.encode_detections(c.case_id, c.t, p['series'], range_m=40.0,
+                                           mount_x=1.5, mount_y=-0.25, visibility='any_point',
+                                           stamp=STAMP)),
+    'Warnings': (
+        fm.Warnings,
+        lambda c, p: conv.warnings_to_msg(c.case_id, p['warnings'], stamp=TIME),
+        lambda c, p: cdr.encode_warnings(c.case_id, p['warnings'], stamp=STAMP)),
+    'BrakeCommands': (
+        fm.BrakeCommands,
+        lambda c, p: conv.brake_commands_to_msg(c.case_id, p['commands'], stamp=TIME),
+        lambda c, p: cdr.encode_brake_commands(c.case_id, p['commands'], stamp=STAMP)),
+    'Outcomes': (
+        fm.Outcomes,
+        lambda c, p: conv.outcomes_to_msg(c.case_id, c.scenario, c.weight, p['records'],
+                                          stamp=TIME),
+        lambda c, p: cdr.encode_outcomes(c.case_id, c.scenario, c.weight, p['records'],
+                                         stamp=STAMP)),
+}
+DECODERS = {'Scenario': cdr.decode_scenario, 'Detections': cdr.decode_detections,
+            'Warnings': cdr.decode_warnings, 'BrakeCommands': cdr.decode_brake_commands,
+            'Outcomes': cdr.decode_outcomes}
+CASES = _cases()
+
+
+def _same_fields(ours: Any, ref: Any, path: str = '') -> None:
+    """Every field of the rclpy message ``ref`` equals the attribute of ``ours``."""
+    for name in ref.get_fields_and_field_types():
+        mine, theirs = getattr(ours, name), getattr(ref, name)
+        where = f'{path}.{name}'
+        if hasattr(theirs, 'get_fields_and_field_types'):
+            _same_fields(mine, theirs, where)
+        elif isinstance(theirs, list) and theirs and hasattr(theirs[0],
+                                                             'get_fields_and_field_types'):
+            assert len(mine) == len(theirs), where
+            for i, (a, b) in enumerate(zip(mine, theirs, strict=True)):
+                _same_fields(a, b, f'{where}[{i}]')
+        elif isinstance(theirs, (str, bool, int, float)):
+            assert mine == theirs and type(mine) is type(theirs), where
+        else:
+            assert list(np.asarray(mine).tolist()) == list(np.asarray(theirs).tolist()), where
+            assert len(mine) == len(theirs), where
+
+
+@pytest.mark.parametrize('name', list(BUILDERS))
+@pytest.mark.parametrize('case', CASES, ids=lambda c: c.case_id)
+def test_encoder_gives_the_message_rclpy_builds(name: str, case: Case) -> None:
+    msg_type, build, encode = BUILDERS[name]
+    parts = _parts(case)
+    raw = encode(case, parts)
+    assert raw[:4] == b'\x00\x01\x00\x00'
+    assert deserialize_message(raw, msg_type) == build(case, parts)
+
+
+@pytest.mark.parametrize('name', list(BUILDERS))
+@pytest.mark.parametrize('case', CASES, ids=lambda c: c.case_id)
+def test_decoder_reads_what_rclpy_writes(name: str, case: Case) -> None:
+    """rclpy's bytes (its padding is not zeroed) decode to the same fields."""
+    _, build, _ = BUILDERS[name]
+    ref = build(case, _parts(case))
+    _same_fields(DECODERS[name](serialize_message(ref)), ref)
+
+
+@pytest.mark.parametrize('name', list(BUILDERS))
+def test_big_endian_and_rosbags_bytes(name: str) -> None:
+    case = CASES[3]
+    _, build, encode = BUILDERS[name]
+    parts = _parts(case)
+    ref = build(case, parts)
+    store = fcw_typestore()
+    typename = f'fcw_msgs/msg/{name}'
+    ours = encode(case, parts)
+    as_rosbags = store.deserialize_cdr(ours, typename)       # a third reader agrees
+    big = bytes(store.serialize_cdr(as_rosbags, typename, little_endian=False))
+    assert big[:2] == b'\x00\x00'
+    _same_fields(DECODERS[name](big), ref)
+    _same_fields(DECODERS[name](bytes(store.serialize_cdr(as_rosbags, typename))), ref)
+
+
+def test_empty_arrays_strings_and_tables() -> None:
+    """Empty sequences are not aligned; empty strings are their NUL: as rclpy does it."""
+    for msg in (fm.Warnings(), fm.BrakeCommands(), fm.Outcomes(), fm.Detections(),
+                fm.Scenario(occluders=[fm.Occluder()])):
+        name = type(msg).__name__
+        _same_fields(DECODERS[name](serialize_message(msg)), msg)
+    raw = cdr.encode_outcomes('X', 'CN', 1.0, [], valid=False, error='bad case')
+    back = deserialize_message(raw, fm.Outcomes)
+    assert (back.case_id, back.valid, back.error, len(back.outcome)) == ('X', False,
+                                                                          'bad case', 0)
+
+
+@pytest.mark.parametrize('name', list(BUILDERS))
+def test_truncated_bytes_are_a_value_error(name: str) -> None:
+    case = CASES[0]
+    raw = BUILDERS[name][2](case, _parts(case))
+    for cut in (0, 3, 11, len(raw) // 2, len(raw) - 1):
+        with pytest.raises(ValueError):
+            DECODERS[name](raw[:cut])
+
+
+def test_outcome_records_survive_the_round_trip() -> None:
+    case = CASES[4]
+    records = evaluate_case_by_stages(case, SMALL_GRID)
+    assert {r.reason for r in records} - {''}, 'want some no-effect reasons in the sample'
+    back = conv.outcomes_from_msg(cdr.decode_outcomes(
+        cdr.encode_outcomes(case.case_id, case.scenario, case.weight, records)))
+    assert back == records and all(isinstance(r, OutcomeRecord) for r in back)
