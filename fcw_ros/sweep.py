@@ -29,6 +29,7 @@ from __future__ import annotations
 
 import argparse
 from collections.abc import Callable, Sequence
+import contextlib
 from dataclasses import asdict, dataclass, field
 import datetime
 import importlib.metadata
@@ -47,8 +48,13 @@ from fcw_ros.core.case import Case, SCENARIO_NAMES
 from fcw_ros.core.errors import FcwError, FormatError, ParameterError
 from fcw_ros.core.evaluate import OutcomeRecord, tuned_gc
 from fcw_ros.core.params import PAPER_GRID, ParamGrid
-from fcw_ros.core.results import (format_table1, OutcomeWriter, summarize, write_outcomes_csv,
-                                  write_summary_csv)
+from fcw_ros.core.results import (
+    format_table1,
+    OutcomeWriter,
+    summarize,
+    write_outcomes_csv,
+    write_summary_csv,
+)
 
 __all__ = ['DataSet', 'SweepResult', 'execute', 'grid_from_params', 'load_data', 'main',
            'parse_args', 'prepare', 'run_core', 'run_graph', 'tuned_gc']
@@ -97,7 +103,7 @@ class Progress:
         elapsed = max(time.monotonic() - self.start, 1e-9)
         frac = done / self.total if self.total else 1.0
         width = 30
-        filled = int(round(width * min(frac, 1.0)))
+        filled = round(width * min(frac, 1.0))
         return (f'[{"#" * filled}{"." * (width - filled)}] {done}/{self.total} {self.label} '
                 f'{100.0 * frac:5.1f}% {done / elapsed:8.1f} {self.label}/s')
 
@@ -176,17 +182,16 @@ def load_data(cases_path: str | None = None, bag_path: str | None = None) -> Dat
         if synthetic and 'synthetic' not in label.lower():
             label += ' (synthetic)'
         return DataSet(list(result.cases), label, str(path), synthetic, list(result.errors))
+    made: Path | None = None
     try:
-        from fcw_ros.data import ensure_default_population  # noqa: PLC0415
+        from fcw_ros.data.generate import ensure_default_population  # noqa: PLC0415
     except ImportError:
-        ensure_default_population = None
-    if ensure_default_population is not None:
+        pass
+    else:
         made = ensure_default_population()
-        if hasattr(made, 'cases'):
-            result, where = made, str(getattr(made, 'source', '') or 'fcw_ros.data')
-        else:
-            where = str(made)
-            result = load_case_source(where)
+    if made is not None:
+        where = str(made)
+        result = load_case_source(where)
         return DataSet(list(result.cases), 'synthetic paper-like population (fcw_ros.data)',
                        where, True, list(result.errors))
     bags = _bundled_bags()
@@ -471,10 +476,8 @@ def run_graph(cases: Sequence[Case], grid: ParamGrid, *, source: str = '',
 def _versions() -> dict[str, str]:
     out = {'fcw_ros': __version__, 'python': platform.python_version()}
     for dist in ('numpy', 'shapely', 'rosbags', 'mcap', 'rclpy', 'ros-jazzy-rclpy'):
-        try:
+        with contextlib.suppress(importlib.metadata.PackageNotFoundError):
             out[dist] = importlib.metadata.version(dist)
-        except importlib.metadata.PackageNotFoundError:
-            pass
     return out
 
 
@@ -496,7 +499,7 @@ def _prepare_fresh(out_dir: Path) -> None:
     for name in (OUTCOMES_FILE, SUMMARY_FILE, RUN_FILE, ERRORS_FILE, TABLE_FILE):
         (out_dir / name).unlink(missing_ok=True)
     for bag in [out_dir / BAG_NAME, *out_dir.glob(f'{BAG_NAME}_*')]:
-        if bag.is_dir() and (bag / 'metadata.yaml').exists() or (
+        if (bag.is_dir() and (bag / 'metadata.yaml').exists()) or (
                 bag.is_dir() and any(bag.glob('*.mcap'))):
             shutil.rmtree(bag)
 
@@ -693,8 +696,8 @@ def execute(args: argparse.Namespace, data: DataSet, grid: ParamGrid, *,
     finished = done_before | result.finished_ids
     missing = [case_id for case_id in order if case_id not in finished]
     invalid = dict(result.invalid)
-    for case_id, error in invalid.items():
-        print(f'sweep: invalid case {case_id}: {error}', file=sys.stderr)
+    for case_id, reason in invalid.items():
+        print(f'sweep: invalid case {case_id}: {reason}', file=sys.stderr)
     run_info = {
         'source': data.source,
         'synthetic': data.synthetic,
@@ -721,7 +724,7 @@ def execute(args: argparse.Namespace, data: DataSet, grid: ParamGrid, *,
                     'cases_per_s': len(result.finished_ids) / result.seconds
                     if result.seconds > 0 else None},
         'versions': _versions(),
-        'created': datetime.datetime.now(datetime.timezone.utc).isoformat(timespec='seconds'),
+        'created': datetime.datetime.now(datetime.UTC).isoformat(timespec='seconds'),
         'command': shlex.join(['sweep', *(sys.argv[1:] if argv is None else argv)]),
         'note': data.note,
     }

@@ -176,7 +176,8 @@ def _wrap(angle: FloatArray) -> FloatArray:
 def interp_yaw(t_new: FloatArray, t: FloatArray, yaw: FloatArray) -> FloatArray:
     """Shortest-arc interpolation of headings."""
     unwrapped = yaw[0] + np.concatenate(([0.0], np.cumsum(_wrap(np.diff(yaw)))))
-    return np.interp(t_new, t, unwrapped)
+    interpolated: FloatArray = np.interp(t_new, t, unwrapped)
+    return interpolated
 
 
 def parse_track(case_id: str, name: str, raw: Any, *, source: str | None = None) -> Track:
@@ -238,7 +239,7 @@ def common_grid(tracks: Sequence[Track]) -> FloatArray:
     """The largest grid ending at 0 covered by every track."""
     start = max(float(tr.t[0]) for tr in tracks)
     # same tolerance as for the end of a track (_TIME_TOL seconds, not steps)
-    n_before = int(math.floor(-start / DT + _TIME_TOL / DT))
+    n_before = math.floor(-start / DT + _TIME_TOL / DT)
     return grid(n_before)
 
 

@@ -17,6 +17,7 @@ from concurrent.futures import ProcessPoolExecutor
 import contextlib
 from dataclasses import astuple, dataclass, fields
 import gc
+import itertools
 import multiprocessing
 import threading
 
@@ -24,7 +25,7 @@ import numpy as np
 
 from fcw_ros.core.case import Case, DT
 from fcw_ros.core.driver import brake_command, brake_command_unchecked, BrakeCommand
-from fcw_ros.core.fcw import Warning, warn, warn_many
+from fcw_ros.core.fcw import warn, warn_many, Warning
 from fcw_ros.core.outcome import CaseKinematics, evaluate_brake, no_effect, Outcome
 from fcw_ros.core.params import ParamGrid
 from fcw_ros.core.sensor import detect, detected_in_window
@@ -109,7 +110,7 @@ def evaluate_case(case: Case, grid: ParamGrid) -> list[OutcomeRecord]:
     plan: list[tuple[float, Warning, BrakeCommand]] = []
     decel = float(grid.decel_mps2)
     original_brake = case.original_brake_time
-    for fov, seen in zip(grid.fovs_deg, detected):
+    for fov, seen in zip(grid.fovs_deg, detected, strict=True):
         for warning in warn_many(t, seen, grid.triggers_s):
             for reaction in grid.reactions_s:
                 plan.append((fov, warning, brake_command_unchecked(original_brake, warning,
@@ -120,7 +121,7 @@ def evaluate_case(case: Case, grid: ParamGrid) -> list[OutcomeRecord]:
     by_onset: dict[float, Outcome] = {}
     if onsets:
         outcomes = CaseKinematics.of(case).braking_outcomes(onsets, grid.decel_mps2)
-        by_onset = dict(zip(onsets, outcomes))
+        by_onset = dict(zip(onsets, outcomes, strict=True))
     records = []
     for fov, warning, brake in plan:
         if brake.applies and brake.brake_time_s is not None:
@@ -132,7 +133,7 @@ def evaluate_case(case: Case, grid: ParamGrid) -> list[OutcomeRecord]:
 
 
 _GC_LOCK = threading.Lock()
-_GC_DEPTH = 0
+_GC_DEPTH = [0]   # nesting depth of tuned_gc (a list: changed in place)
 
 
 @contextlib.contextmanager
@@ -146,10 +147,9 @@ def tuned_gc(threshold: int = 20_000) -> Iterator[None]:
 
     :param threshold: first-generation threshold while it is active
     """
-    global _GC_DEPTH
     with _GC_LOCK:
-        _GC_DEPTH += 1
-        outermost = _GC_DEPTH == 1
+        _GC_DEPTH[0] += 1
+        outermost = _GC_DEPTH[0] == 1
     old = gc.get_threshold()
     if outermost:
         gc.collect()
@@ -159,18 +159,18 @@ def tuned_gc(threshold: int = 20_000) -> Iterator[None]:
         yield
     finally:
         with _GC_LOCK:
-            _GC_DEPTH -= 1
+            _GC_DEPTH[0] -= 1
         if outermost:
             gc.set_threshold(*old)
             gc.unfreeze()
 
 
-_WORKER_STATE: tuple[Sequence[Case], ParamGrid] | None = None
+# What forked workers inherit: the cases and the grid of the running sweep (set in place).
+_WORKER_STATE: dict[str, tuple[Sequence[Case], ParamGrid]] = {}
 
 
 def _sweep_chunk(bounds: tuple[int, int]) -> list[tuple[object, ...]]:
-    assert _WORKER_STATE is not None
-    cases, grid = _WORKER_STATE
+    cases, grid = _WORKER_STATE['sweep']
     return [astuple(rec) for case in cases[bounds[0]:bounds[1]]
             for rec in evaluate_case(case, grid)]
 
@@ -190,7 +190,6 @@ def run_sweep(cases: Sequence[Case], grid: ParamGrid, *, workers: int = 1,
     :param progress: called as ``progress(cases_done, cases_total)`` as work completes
     :returns: records in case order, then grid order (the same whatever ``workers``)
     """
-    global _WORKER_STATE
     grid.validate()
     total = len(cases)
     if workers <= 1 or total < 2:
@@ -202,27 +201,27 @@ def run_sweep(cases: Sequence[Case], grid: ParamGrid, *, workers: int = 1,
         return records
     n_chunks = min(total, workers * 8)
     edges = np.linspace(0, total, n_chunks + 1).round().astype(int)
-    bounds = [(int(a), int(b)) for a, b in zip(edges[:-1], edges[1:]) if b > a]
+    bounds = [(int(a), int(b)) for a, b in itertools.pairwise(edges) if b > a]
     methods = multiprocessing.get_all_start_methods()
     rows: list[tuple[object, ...]] = []
     done = 0
     if 'fork' in methods:
         # Forked workers inherit the cases: nothing big is pickled on the way in.
-        _WORKER_STATE = (cases, grid)
+        _WORKER_STATE['sweep'] = (cases, grid)
         try:
             context = multiprocessing.get_context('fork')
             with ProcessPoolExecutor(workers, mp_context=context) as pool:
-                for (lo, hi), chunk in zip(bounds, pool.map(_sweep_chunk, bounds)):
+                for (lo, hi), chunk in zip(bounds, pool.map(_sweep_chunk, bounds), strict=True):
                     rows.extend(chunk)
                     done += hi - lo
                     if progress is not None:
                         progress(done, total)
         finally:
-            _WORKER_STATE = None
+            _WORKER_STATE.clear()
     else:
         payloads = [(list(cases[lo:hi]), grid) for lo, hi in bounds]
         with ProcessPoolExecutor(workers) as pool:
-            for (lo, hi), chunk in zip(bounds, pool.map(_sweep_cases, payloads)):
+            for (lo, hi), chunk in zip(bounds, pool.map(_sweep_cases, payloads), strict=True):
                 rows.extend(chunk)
                 done += hi - lo
                 if progress is not None:

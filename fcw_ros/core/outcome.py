@@ -105,7 +105,7 @@ class CaseKinematics:
                               tol=CONTACT_TOL_M)
         contact = near[hit]
         rows, first = np.unique(steps.row[contact], return_index=True)
-        first_contact = dict(zip(rows.tolist(), contact[first].tolist()))
+        first_contact = dict(zip(rows.tolist(), contact[first].tolist(), strict=True))
         results = []
         for r in range(len(onsets)):
             flat = first_contact.get(r)
@@ -121,11 +121,13 @@ class CaseKinematics:
         return results
 
 
-def _check_applying(brake: BrakeCommand) -> None:
+def _onset(brake: BrakeCommand) -> float:
+    """The onset of a command that applies, checked with its deceleration."""
     if brake.brake_time_s is None:
         raise ParameterError('brake_time_s', 'a brake command that applies needs an onset')
     if not brake.decel_mps2 > 0.0:
         raise ParameterError('decel_mps2', f'must be > 0, got {brake.decel_mps2}')
+    return brake.brake_time_s
 
 
 def evaluate_brake(case: Case, brake: BrakeCommand) -> Outcome:
@@ -138,8 +140,7 @@ def evaluate_brake(case: Case, brake: BrakeCommand) -> Outcome:
     v_orig = float(case.car.track.speed[-1])
     if not brake.applies:
         return no_effect(brake.reason, v_orig)
-    _check_applying(brake)
-    return CaseKinematics.of(case).braking_outcomes([brake.brake_time_s], brake.decel_mps2)[0]
+    return CaseKinematics.of(case).braking_outcomes([_onset(brake)], brake.decel_mps2)[0]
 
 
 def evaluate_brakes(case: Case, brakes: Sequence[BrakeCommand], *,
@@ -166,14 +167,12 @@ def evaluate_brakes(case: Case, brakes: Sequence[BrakeCommand], *,
         if not brake.applies:
             outcomes[i] = no_effect(brake.reason, v_orig)
             continue
-        _check_applying(brake)
-        by_decel.setdefault(brake.decel_mps2, {}).setdefault(
-            brake.brake_time_s, []).append(i)  # type: ignore[arg-type]
+        by_decel.setdefault(brake.decel_mps2, {}).setdefault(_onset(brake), []).append(i)
     if by_decel:
         shared = kinematics if kinematics is not None else CaseKinematics.of(case)
         for decel, by_onset in by_decel.items():
             onsets = sorted(by_onset)
-            for onset, outcome in zip(onsets, shared.braking_outcomes(onsets, decel)):
+            for onset, outcome in zip(onsets, shared.braking_outcomes(onsets, decel), strict=True):
                 for i in by_onset[onset]:
                     outcomes[i] = outcome
     return outcomes  # type: ignore[return-value]

@@ -20,10 +20,16 @@ import functools
 import os
 from pathlib import Path
 import sys
-from typing import Any
+from typing import Any, Literal
 
-from rosbags.interfaces import (Qos, QosDurability, QosHistory, QosLiveliness, QosReliability,
-                                QosTime)
+from rosbags.interfaces import (
+    Qos,
+    QosDurability,
+    QosHistory,
+    QosLiveliness,
+    QosReliability,
+    QosTime,
+)
 from rosbags.rosbag2 import StoragePlugin, Writer
 from rosbags.typesys import get_types_from_msg, get_typestore, Stores
 from rosbags.typesys.store import Typestore
@@ -62,7 +68,7 @@ FCW_TOPICS: Mapping[str, str] = {
 }
 """Every topic of the node graph and its message type."""
 
-BAG_VERSION = 8
+BAG_VERSION: Literal[8] = 8
 """rosbag2 metadata version written: 8 is what ROS 2 Jazzy's rosbag2 reads and writes."""
 
 
@@ -309,7 +315,7 @@ def iter_bag_messages(path: str | os.PathLike[str], topics: Iterable[str] | None
             raise FormatError(str(path), 'no such bag')
     except FcwError:
         raise
-    except Exception as exc:  # noqa: BLE001 - any reader failure becomes a FormatError
+    except Exception as exc:
         raise FormatError(str(path), f'cannot read bag: {exc}') from exc
 
 

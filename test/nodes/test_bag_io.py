@@ -12,24 +12,24 @@ import numpy as np
 import pytest
 
 pytest.importorskip('rclpy')
-from mcap.reader import make_reader  # noqa: E402
-from mcap_ros2.decoder import DecoderFactory  # noqa: E402
-from rclpy.serialization import serialize_message  # noqa: E402
-from rosbags.highlevel import AnyReader  # noqa: E402
+from mcap.reader import make_reader
+from mcap_ros2.decoder import DecoderFactory
+from rclpy.serialization import serialize_message
+from rosbags.highlevel import AnyReader
 
-import fcw_msgs  # noqa: E402
-from fcw_ros.core.errors import FormatError  # noqa: E402
-from fcw_ros.core.evaluate import evaluate_case  # noqa: E402
-from fcw_ros.io import bag as bagio  # noqa: E402
-from fcw_ros.io.messages import case_to_scenario, outcomes_to_msg  # noqa: E402
-from nodes_helpers import SMALL_GRID, small_cases  # noqa: E402
+import fcw_msgs
+from fcw_ros.core.errors import FormatError
+from fcw_ros.core.evaluate import evaluate_case
+from fcw_ros.io import bag as bagio
+from fcw_ros.io.messages import case_to_scenario, outcomes_to_msg
+from nodes_helpers import small_cases, SMALL_GRID
 
 
 def _write_mixed_bag(path: Path) -> tuple[list, list]:
     cases = small_cases(4)
     records = [evaluate_case(c, SMALL_GRID) for c in cases]
     with bagio.BagRecorder(path) as bag:
-        for i, (case, recs) in enumerate(zip(cases, records)):
+        for i, (case, recs) in enumerate(zip(cases, records, strict=True)):
             bag.write(bagio.SCENARIO_TOPIC, serialize_message(
                 case_to_scenario(case, index=i, count=len(cases))), 1000 + 10 * i)
             bag.write(bagio.OUTCOMES_TOPIC, serialize_message(

@@ -30,8 +30,16 @@ from fcw_ros.nodes.driver_model import DriverModelNode  # noqa: E402
 from fcw_ros.nodes.evaluator import EvaluatorNode  # noqa: E402
 from fcw_ros.nodes.fcw import FcwNode  # noqa: E402
 from fcw_ros.nodes.sensor import SensorNode  # noqa: E402
-from nodes_helpers import (braking_case, occluded_case, ROOT, ros_context,  # noqa: E402
-                           SMALL_GRID, small_cases, spin_until, with_occluder)
+from nodes_helpers import (  # noqa: E402
+    braking_case,
+    occluded_case,
+    ROOT,
+    ros_context,
+    small_cases,
+    SMALL_GRID,
+    spin_until,
+    with_occluder,
+)
 
 GRID = SMALL_GRID
 
@@ -110,7 +118,7 @@ def test_sensor_node_detects_like_the_core(harness: Harness) -> None:
     for i, case in enumerate(cases):
         pub.publish(conv.case_to_scenario(case, index=i, count=len(cases)))
     harness.wait(out, len(cases))
-    for case, msg in zip(cases, out):
+    for case, msg in zip(cases, out, strict=True):
         assert msg.case_id == case.case_id
         t, got = conv.detections_from_msg(msg)
         np.testing.assert_array_equal(t, case.t)
@@ -118,7 +126,7 @@ def test_sensor_node_detects_like_the_core(harness: Harness) -> None:
                            visibility='any_point')
         assert [s.visibility for s in msg.series] == ['any_point'] * 2
         assert [s.range_m for s in msg.series] == [35.0, 35.0]
-        for g, w in zip(got, want):
+        for g, w in zip(got, want, strict=True):
             assert g.fov_deg == w.fov_deg
             for name in ('in_range', 'in_fov', 'occluded', 'detected'):
                 np.testing.assert_array_equal(getattr(g, name), getattr(w, name))
@@ -136,7 +144,7 @@ def test_fcw_node_warns_like_the_core(harness: Harness) -> None:
                                            range_m=50.0, mount_x=0.0, mount_y=0.0,
                                            visibility='centre'))
     harness.wait(out, len(cases))
-    for case, msg in zip(cases, out):
+    for case, msg in zip(cases, out, strict=True):
         want = [(d.fov_deg, warn(case.t, d.detected, trig))
                 for d in detect_many(case, (30.0, 70.0)) for trig in (1.7, 2.0, 2.6)]
         assert msg.case_id == case.case_id
@@ -191,7 +199,7 @@ def test_evaluator_node_outcomes_tables_and_bag(harness: Harness, tmp_path: Path
     for i, case in reversed(list(enumerate(cases))):
         scen.publish(conv.case_to_scenario(case, index=i, count=len(cases)))
     harness.wait(out, len(cases))
-    assert spin_until(harness.executor, lambda: evaluator.done.done())
+    assert spin_until(harness.executor, evaluator.done.done)
     expected = {c.case_id: evaluate_case_by_stages(c, GRID) for c in cases}
     for msg in out:
         assert msg.valid and msg.error == ''
@@ -227,10 +235,10 @@ def test_case_player_waits_then_plays_a_case_file(harness: Harness, tmp_path: Pa
         harness.wait(got, len(got) + 1)
     for msg in got[-2:]:
         answers.publish(fm.Outcomes(case_id=msg.case_id, valid=True))
-    assert spin_until(harness.executor, lambda: player.done.done())
+    assert spin_until(harness.executor, player.done.done)
     assert [(m.index, m.count, m.source) for m in got] == \
         [(i, 5, 'cases.jsonl') for i in range(5)]
-    for case, msg in zip(cases, got):
+    for case, msg in zip(cases, got, strict=True):
         assert evaluate_case_by_stages(conv.scenario_to_case(msg), GRID) == \
             evaluate_case_by_stages(case, GRID)
 
@@ -270,6 +278,6 @@ def test_case_player_gives_up_when_the_graph_never_comes(
         wait_timeout_s=0.3)))
     assert len(player.cases) == 12 and player.source == 'sample_sweep.mcap'
     harness.collect(fm.Scenario, '/fcw/scenario')
-    assert spin_until(harness.executor, lambda: player.done.done(), timeout=5.0)
+    assert spin_until(harness.executor, player.done.done, timeout=5.0)
     assert player.failed and player.published == 0
     assert 'graph not ready' in capfd.readouterr().err

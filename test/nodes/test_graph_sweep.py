@@ -26,8 +26,15 @@ from fcw_ros.nodes.driver_model import DriverModelNode  # noqa: E402
 from fcw_ros.nodes.evaluator import EvaluatorNode  # noqa: E402
 from fcw_ros.nodes.fcw import FcwNode  # noqa: E402
 from fcw_ros.nodes.sensor import SensorNode  # noqa: E402
-from nodes_helpers import (braking_case, occluded_case, ROOT, ros_context,  # noqa: E402
-                           SMALL_GRID, small_cases, spin_until)
+from nodes_helpers import (  # noqa: E402
+    braking_case,
+    occluded_case,
+    ROOT,
+    ros_context,
+    small_cases,
+    SMALL_GRID,
+    spin_until,
+)
 
 GRID_ARGS = ['--fov', '30', '70', '--trigger', '1.7', '2.6', '--reaction', '0.6', '1.2']
 
@@ -157,7 +164,7 @@ def test_malformed_scenario_is_answered_invalid_and_the_graph_goes_on(
             for msg in messages:
                 pub.publish(msg)
             assert spin_until(executor, lambda: len(got) >= 4)
-            assert spin_until(executor, lambda: nodes[3].done.done())
+            assert spin_until(executor, nodes[3].done.done)
         finally:
             for node in [*nodes, tester]:
                 executor.remove_node(node)

@@ -11,8 +11,8 @@ from typing import Any
 import pytest
 
 pytest.importorskip('rclpy')
-from fcw_ros.nodes import case_player, driver_model, evaluator, fcw, sensor  # noqa: E402
-from nodes_helpers import PYTHON, subprocess_env  # noqa: E402
+from fcw_ros.nodes import case_player, driver_model, evaluator, fcw, sensor
+from nodes_helpers import PYTHON, subprocess_env
 
 MODULES = [case_player, sensor, fcw, driver_model, evaluator]
 
@@ -84,7 +84,7 @@ def test_help_wins_over_ros_arguments_and_exits_quickly() -> None:
     start = time.monotonic()
     done = subprocess.run([PYTHON, '-m', 'fcw_ros.nodes.driver_model', '--ros-args', '-p',
                            'decel_mps2:=5.0', '--', '--help'], capture_output=True, text=True,
-                          timeout=60, env=subprocess_env())
+                          timeout=60, env=subprocess_env(), check=False)
     assert done.returncode == 0, done.stderr
     assert done.stdout.startswith('usage: driver_model')
     assert time.monotonic() - start < 30

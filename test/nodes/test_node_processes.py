@@ -14,17 +14,16 @@ import time
 import pytest
 
 pytest.importorskip('rclpy')
-from mcap.reader import make_reader  # noqa: E402
-from rosbags.highlevel import AnyReader  # noqa: E402
+from mcap.reader import make_reader
+from rosbags.highlevel import AnyReader
 
-from fcw_ros.core.evaluate import run_sweep  # noqa: E402
-from fcw_ros.core.results import (read_outcomes_csv, read_summary_csv, summarize,  # noqa: E402
-                                  write_outcomes_csv)
-from fcw_ros.io.cases import write_cases  # noqa: E402
-from nodes_helpers import PYTHON, SMALL_GRID, small_cases, subprocess_env  # noqa: E402
+from fcw_ros.core.evaluate import run_sweep
+from fcw_ros.core.results import read_outcomes_csv, read_summary_csv, summarize, write_outcomes_csv
+from fcw_ros.io.cases import write_cases
+from nodes_helpers import PYTHON, small_cases, SMALL_GRID, subprocess_env
 
 NODE_TIMEOUT_S = 60.0
-GRID_YAML = '''
+GRID_YAML = """
 sensor:
   ros__parameters:
     fovs_deg: [30.0, 70.0]
@@ -34,7 +33,7 @@ fcw:
 driver_model:
   ros__parameters:
     reactions_s: [0.6, 1.2]
-'''
+"""
 
 
 def _node(module: str, *params: str, params_file: Path) -> subprocess.Popen[str]:
@@ -130,7 +129,7 @@ def test_sigint_mid_sweep_then_resume(many_cases: Path, tmp_path: Path) -> None:
     # resume: the finished cases are kept, only the others run
     resumed = subprocess.run([PYTHON, '-m', 'fcw_ros.sweep', *args, '--resume'],
                              env=subprocess_env(), capture_output=True, text=True,
-                             timeout=2 * NODE_TIMEOUT_S)
+                             timeout=2 * NODE_TIMEOUT_S, check=False)
     assert resumed.returncode == 0, resumed.stderr
     counts = json.loads((out / 'run.json').read_text())['counts']
     assert (counts['resumed'], counts['run']) == (len(done), 600 - len(done))

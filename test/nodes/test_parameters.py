@@ -10,19 +10,19 @@ from typing import Any
 import pytest
 
 pytest.importorskip('rclpy')
-from rcl_interfaces.msg import ParameterType  # noqa: E402
-from rclpy.parameter import Parameter  # noqa: E402
+from rcl_interfaces.msg import ParameterType
+from rclpy.parameter import Parameter
 
-from fcw_ros.core.errors import ParameterError  # noqa: E402
-from fcw_ros.core.params import PAPER_GRID  # noqa: E402
-from fcw_ros.nodes import sensor as sensor_main  # noqa: E402
-from fcw_ros.nodes.case_player import CasePlayerNode  # noqa: E402
-from fcw_ros.nodes.driver_model import DriverModelNode  # noqa: E402
-from fcw_ros.nodes.evaluator import EvaluatorNode  # noqa: E402
-from fcw_ros.nodes.fcw import FcwNode  # noqa: E402
-from fcw_ros.nodes.sensor import SensorNode  # noqa: E402
-from fcw_ros.sweep import grid_from_params  # noqa: E402
-from nodes_helpers import ROOT, ros_context  # noqa: E402
+from fcw_ros.core.errors import ParameterError
+from fcw_ros.core.params import PAPER_GRID
+from fcw_ros.nodes import sensor as sensor_main
+from fcw_ros.nodes.case_player import CasePlayerNode
+from fcw_ros.nodes.driver_model import DriverModelNode
+from fcw_ros.nodes.evaluator import EvaluatorNode
+from fcw_ros.nodes.fcw import FcwNode
+from fcw_ros.nodes.sensor import SensorNode
+from fcw_ros.sweep import grid_from_params
+from nodes_helpers import ROOT, ros_context
 
 CONFIG = ROOT / 'config'
 NODES = [SensorNode, FcwNode, DriverModelNode, EvaluatorNode, CasePlayerNode]
