@@ -2,33 +2,39 @@
 # SPDX-License-Identifier: Apache-2.0
 """The paper sweep through the ROS 2 node graph against the core alone, in one run.
 
-Same cases, same grid (SPEC.md section 7), same process:
+Same cases, same grid (SPEC.md section 7), same process, loaded once. Each repetition runs,
+one after the other:
 
-1. core only: :func:`fcw_ros.core.evaluate.run_sweep` (one process), as it is and with
-   the garbage-collector settings the sweep uses (:func:`fcw_ros.sweep.tuned_gc`);
-2. core as ``sweep --engine core`` does it: the same plus writing outcomes.csv and
-   summary.csv;
-3. the graph as ``sweep`` does it (:func:`fcw_ros.sweep.run_graph`): the five nodes under
-   one executor, every message through DDS, the evaluator writing outcomes.csv case by case
-   and recording every /fcw topic into an MCAP bag (``--no-bag`` leaves the bag out), then
-   summary.csv.
+1. ``sweep --engine core`` end to end minus loading (:func:`fcw_ros.sweep.execute`): the
+   chunked evaluation of the core CLI writing outcomes.csv, then summary.csv, run.json,
+   errors.txt and table1.txt. This is the reference of the ratios.
+2. ``sweep`` (the graph) end to end minus loading, the same files plus the MCAP bag of
+   every /fcw topic: case_player, sensor, fcw, driver_model and evaluator under one
+   executor, every message through DDS.
+3. the same graph with ``--no-bag``.
 
-It checks that the graph's records equal the core's (exit status 1 if not) and prints wall
-seconds, the ratios, and messages per second (five messages per case are published; nine
+and, for information, :func:`fcw_ros.core.evaluate.run_sweep` alone (no file written).
+It checks that the three runs wrote byte-identical outcomes.csv and summary.csv (exit
+status 1 if not, or if an outcome is missing) and prints, per repetition and as min /
+median: wall and CPU seconds, the ratios graph / core (per repetition, same machine
+state), cases/s, and messages per second (five messages per case are published; nine
 deliveries per case reach a subscriber, eight without the bag: the evaluator receives the
 detections only to record them).
 
-    python bench/bench_graph.py                      # default population (2261 cases)
-    python bench/bench_graph.py --n 500 --json out.json
-    python bench/bench_graph.py --cases cases.jsonl.gz --profile graph.prof
+    python bench/bench_graph.py                      # default population (2261 cases), 3 reps
+    python bench/bench_graph.py --n 500 --reps 1 --json out.json
+    python bench/bench_graph.py --profile graph.prof # cProfile of one graph run (with bag)
 """
 
 from __future__ import annotations
 
 import argparse
+from collections.abc import Callable
+import cProfile
 import json
 import os
 from pathlib import Path
+import statistics
 import sys
 import tempfile
 import time
@@ -36,115 +42,133 @@ from typing import Any
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from fcw_ros.core.evaluate import run_sweep  # noqa: E402
-from fcw_ros.core.params import PAPER_GRID  # noqa: E402
-from fcw_ros.core.results import summarize, write_outcomes_csv, write_summary_csv  # noqa: E402
+from fcw_ros import sweep
+from fcw_ros.core.evaluate import run_sweep
 
 PUBLISHED_PER_CASE = 5   # scenario, detections, warnings, brake commands, outcomes
 DELIVERED_PER_CASE = 9   # scenario x3, detections x2, warnings x2, commands, outcomes
+TARGET_RATIO = 2.5
+TARGET_GRAPH_S = 10.0
 
 
-def _cases(path: str | None, n: int | None) -> tuple[list[Any], str]:
-    from fcw_ros.sweep import load_data
+def _timed(run: Callable[[], Any]) -> tuple[float, float, Any]:
+    wall0, cpu0 = time.perf_counter(), time.process_time()
+    value = run()
+    return time.perf_counter() - wall0, time.process_time() - cpu0, value
 
-    data = load_data(path) if path else load_data()
-    if data.errors:
-        print(f'{len(data.errors)} bad case(s) skipped', file=sys.stderr)
-    cases = data.cases[:n] if n else data.cases
-    return cases, data.source
+
+def _stats(values: list[float]) -> dict[str, float]:
+    return {'min': round(min(values), 3), 'median': round(statistics.median(values), 3)}
 
 
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split('\n\n')[0])
     parser.add_argument('--cases', help='case file or bag (default: the default population)')
     parser.add_argument('--n', type=int, help='only the first N cases')
-    parser.add_argument('--no-bag', action='store_true', help='graph without MCAP recording')
+    parser.add_argument('--reps', type=int, default=3, help='repetitions (default: 3)')
     parser.add_argument('--executor', choices=('events', 'single'), default='events')
     parser.add_argument('--max-in-flight', type=int, default=64)
     parser.add_argument('--json', help='write the figures to this file')
-    parser.add_argument('--profile', help='write a cProfile of the graph run to this file')
+    parser.add_argument('--profile', help='write a cProfile of one graph run to this file')
     args = parser.parse_args(argv)
     os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
 
+    common = ['--quiet']
+    if args.cases:
+        common += ['--cases', args.cases]
     t0 = time.perf_counter()
-    cases, source = _cases(args.cases, args.n)
+    data, grid, _ = sweep.prepare(sweep.parse_args(common))   # loaded (and classified) once
     load_s = time.perf_counter() - t0
-    n_sims = len(cases) * len(PAPER_GRID)
-
-    from fcw_ros.sweep import run_graph, tuned_gc
-
-    t0 = time.perf_counter()
-    cpu0 = time.process_time()
-    core = run_sweep(cases, PAPER_GRID)
-    core_s = time.perf_counter() - t0
-    core_cpu_s = time.process_time() - cpu0
-    with tuned_gc():   # the collector settings run_graph and sweep --engine core use
-        t0 = time.perf_counter()
-        run_sweep(cases, PAPER_GRID)
-        core_gc_s = time.perf_counter() - t0
-
+    if args.n:
+        data.cases = data.cases[:args.n]
+    n_cases = len(data.cases)
+    n_sims = n_cases * len(grid)
+    graph_args = ['--executor', args.executor, '--max-in-flight', str(args.max_in_flight)]
+    engines = {
+        'core': ['--engine', 'core'],
+        'graph': ['--engine', 'graph', *graph_args],
+        'graph_no_bag': ['--engine', 'graph', '--no-bag', *graph_args],
+    }
+    wall: dict[str, list[float]] = {name: [] for name in (*engines, 'run_sweep')}
+    cpu: dict[str, list[float]] = {name: [] for name in (*engines, 'run_sweep')}
+    identical = True
+    missing = 0
+    messages = 0
+    bag_mb = 0.0
     with tempfile.TemporaryDirectory(prefix='bench_graph_') as tmp:
-        out = Path(tmp)
-        t0 = time.perf_counter()
-        write_outcomes_csv(out / 'core_outcomes.csv', core)
-        write_summary_csv(out / 'core_summary.csv', summarize(core))
-        core_tables_s = core_s + time.perf_counter() - t0
-
-        profiler = None
+        for rep in range(args.reps):
+            outputs = {}
+            for name, extra in engines.items():
+                out = Path(tmp) / f'{name}_{rep}'
+                run_args = sweep.parse_args([*common, '--out', str(out), *extra])
+                seconds, cpu_s, code = _timed(
+                    lambda run_args=run_args: sweep.execute(run_args, data, grid))
+                wall[name].append(seconds)
+                cpu[name].append(cpu_s)
+                info = json.loads((out / 'run.json').read_text())
+                missing = max(missing, info['counts']['missing'])
+                if code != 0:
+                    print(f'{name}: exit status {code}', file=sys.stderr)
+                    missing = max(missing, 1)
+                if name == 'graph':
+                    messages = info['counts']['messages_recorded']
+                    bag_mb = sum(p.stat().st_size for p in (out / 'bag').glob('*')) / 1e6
+                outputs[name] = [(out / f).read_bytes() for f in ('outcomes.csv',
+                                                                  'summary.csv')]
+            identical &= outputs['graph'] == outputs['core'] == outputs['graph_no_bag']
+            seconds, cpu_s, _ = _timed(lambda: run_sweep(data.cases, grid))
+            wall['run_sweep'].append(seconds)
+            cpu['run_sweep'].append(cpu_s)
+            print(f'rep {rep + 1}: ' + ', '.join(f'{k} {v[-1]:.2f} s' for k, v in wall.items()),
+                  file=sys.stderr)
         if args.profile:
-            import cProfile
+            run_args = sweep.parse_args([*common, '--out', str(Path(tmp) / 'profiled'),
+                                         *engines['graph']])
             profiler = cProfile.Profile()
-            profiler.enable()
-        t0 = time.perf_counter()
-        cpu0 = time.process_time()
-        result = run_graph(cases, PAPER_GRID, source=source,
-                           outcomes_csv=out / 'outcomes.csv',
-                           bag_path='' if args.no_bag else out / 'bag',
-                           max_in_flight=args.max_in_flight, executor=args.executor)
-        write_summary_csv(out / 'summary.csv', summarize(result.records))
-        graph_s = time.perf_counter() - t0
-        graph_cpu_s = time.process_time() - cpu0
-        if profiler is not None:
-            profiler.disable()
+            profiler.runcall(sweep.execute, run_args, data, grid)
             profiler.dump_stats(args.profile)
-        same_records = result.records == core
-        same_csv = (out / 'outcomes.csv').read_bytes() == (out / 'core_outcomes.csv').read_bytes()
-        bag_mb = (sum(p.stat().st_size for p in (out / 'bag').glob('*')) / 1e6
-                  if not args.no_bag else 0.0)
 
-    figures = {
-        'source': source,
-        'cases': len(cases),
+    def ratios(numerator: str, denominator: str, table: dict[str, list[float]]) -> list[float]:
+        return [a / b for a, b in zip(table[numerator], table[denominator], strict=True)]
+
+    graph_ratio = ratios('graph', 'core', wall)
+    no_bag_ratio = ratios('graph_no_bag', 'core', wall)
+    median_graph = statistics.median(wall['graph'])
+    figures: dict[str, Any] = {
+        'source': data.source,
+        'cases': n_cases,
         'simulations': n_sims,
+        'repetitions': args.reps,
         'load_s': round(load_s, 3),
-        'core_only_s': round(core_s, 3),
-        'core_only_cpu_s': round(core_cpu_s, 3),
-        'core_only_tuned_gc_s': round(core_gc_s, 3),
-        'core_with_tables_s': round(core_tables_s, 3),
-        'graph_s': round(graph_s, 3),
-        'graph_cpu_s': round(graph_cpu_s, 3),
-        'ratio_graph_to_core_only': round(graph_s / core_s, 2),
-        'ratio_graph_to_core_with_tables': round(graph_s / core_tables_s, 2),
-        'ratio_cpu_graph_to_core_only': round(graph_cpu_s / core_cpu_s, 2),
-        'graph_cases_per_s': round(len(cases) / graph_s, 1),
-        'graph_sims_per_s': round(n_sims / graph_s, 1),
-        'messages_published_per_s': round(PUBLISHED_PER_CASE * len(cases) / graph_s, 1),
-        'deliveries_per_s': round((DELIVERED_PER_CASE - (1 if args.no_bag else 0))
-                                  * len(cases) / graph_s, 1),
-        'messages_recorded': result.messages,
+        **{f'{name}_s': _stats(values) for name, values in wall.items()},
+        **{f'{name}_cpu_s': _stats(values) for name, values in cpu.items()},
+        'ratio_graph_to_core': _stats(graph_ratio),
+        'ratio_graph_no_bag_to_core': _stats(no_bag_ratio),
+        'ratio_cpu_graph_to_core': _stats(ratios('graph', 'core', cpu)),
+        'ratio_cpu_graph_no_bag_to_core': _stats(ratios('graph_no_bag', 'core', cpu)),
+        'ratio_graph_to_run_sweep': _stats(ratios('graph', 'run_sweep', wall)),
+        'graph_cases_per_s': round(n_cases / median_graph, 1),
+        'graph_sims_per_s': round(n_sims / median_graph, 1),
+        'messages_published_per_s': round(PUBLISHED_PER_CASE * n_cases / median_graph, 1),
+        'deliveries_per_s': round(DELIVERED_PER_CASE * n_cases / median_graph, 1),
+        'messages_recorded': messages,
         'bag_mb': round(bag_mb, 1),
         'executor': args.executor,
         'max_in_flight': args.max_in_flight,
-        'records_equal': same_records,
-        'outcomes_csv_identical': same_csv,
-        'missing_cases': len(cases) - len(result.finished_ids),
+        'tables_identical': identical,
+        'missing_cases': missing,
+        'target_graph_s_met': median_graph <= TARGET_GRAPH_S,
+        'target_ratio_met_with_bag': statistics.median(graph_ratio) <= TARGET_RATIO,
+        'target_ratio_met_without_bag': statistics.median(no_bag_ratio) <= TARGET_RATIO,
     }
     width = max(len(k) for k in figures)
     for key, value in figures.items():
-        print(f'{key:<{width}}  {value}')
+        shown = (' / '.join(f'{v}' for v in value.values()) + '  (min / median)'
+                 if isinstance(value, dict) else value)
+        print(f'{key:<{width}}  {shown}')
     if args.json:
         Path(args.json).write_text(json.dumps(figures, indent=2) + '\n', encoding='utf-8')
-    return 0 if same_records and same_csv and not figures['missing_cases'] else 1
+    return 0 if identical and not missing else 1
 
 
 if __name__ == '__main__':
