@@ -100,14 +100,16 @@ def _float_cell(value: float | None) -> str:
 
 
 def _outcome_cells(record: OutcomeRecord) -> list[str]:
-    cells = []
-    for column in OUTCOME_COLUMNS:
-        value = getattr(record, column)
-        if column in _OUTCOME_FLOATS or column in _OUTCOME_OPTIONAL:
-            cells.append(_float_cell(value))
-        else:
-            cells.append('' if value is None else str(value))
-    return cells
+    # The cells in OUTCOME_COLUMNS order, spelled out: this runs once per row of a sweep.
+    # Floats (_OUTCOME_FLOATS, and _OUTCOME_OPTIONAL unless None) as repr, text as str.
+    r = record
+    warning, brake = r.warning_time_s, r.brake_time_s
+    return [str(r.case_id), str(r.scenario), repr(float(r.weight)), repr(float(r.fov_deg)),
+            repr(float(r.trigger_ttc_s)), repr(float(r.reaction_s)), str(r.outcome),
+            str(r.reason), '' if warning is None else repr(float(warning)),
+            '' if brake is None else repr(float(brake)),
+            repr(float(r.original_impact_speed_mps)), repr(float(r.impact_speed_mps)),
+            repr(float(r.speed_reduction_mps))]
 
 
 def _summary_cells(row: SummaryRow) -> list[str]:
@@ -178,7 +180,7 @@ def _read_rows(path: str | os.PathLike[str], columns: Sequence[str], *,
 
 
 def _outcome_from_cells(path: str, line: int, row: list[str]) -> OutcomeRecord:
-    cells = dict(zip(OUTCOME_COLUMNS, row))
+    cells = dict(zip(OUTCOME_COLUMNS, row, strict=True))
     values: dict[str, Any] = {}
     for column in OUTCOME_COLUMNS:
         text = cells[column]
@@ -220,7 +222,7 @@ def read_summary_csv(path: str | os.PathLike[str]) -> list[SummaryRow]:
     name = os.fspath(path)
     out = []
     for line, row in _read_rows(name, SUMMARY_COLUMNS, allow_truncated=False):
-        cells = dict(zip(SUMMARY_COLUMNS, row))
+        cells = dict(zip(SUMMARY_COLUMNS, row, strict=True))
         floats = {c: _parse_float(name, line, c, cells[c]) for c in _SUMMARY_FLOATS}
         try:
             n_cases = int(cells['n_cases'])
@@ -261,8 +263,9 @@ class OutcomeWriter:
         if append and self.path.exists() and self.path.stat().st_size > 0:
             self._drop_partial_line()
             need_header = self.path.stat().st_size == 0
-        self._handle: TextIO | None = open(self.path, 'a' if append else 'w', newline='',
-                                           encoding='utf-8')
+        # kept open between writes (closed by close() / the context manager)
+        self._handle: TextIO | None = open(  # noqa: SIM115
+            self.path, 'a' if append else 'w', newline='', encoding='utf-8')
         self._csv = _writer(self._handle)
         if need_header:
             self._csv.writerow(OUTCOME_COLUMNS)
@@ -288,10 +291,9 @@ class OutcomeWriter:
         """
         if self._handle is None:
             raise ValueError(f'{self.path}: writer is closed')
-        count = 0
-        for record in records:
-            self._csv.writerow(_outcome_cells(record))
-            count += 1
+        rows = [_outcome_cells(record) for record in records]
+        self._csv.writerows(rows)
+        count = len(rows)
         self._handle.flush()
         self.rows_written += count
         return count
@@ -460,7 +462,7 @@ def _num(value: float) -> str:
 def _render(header: Sequence[str], body: Sequence[Sequence[str]]) -> list[str]:
     widths = [max(len(r[i]) for r in [header, *body]) for i in range(len(header))]
     lines = ['  '.join(c.ljust(w) if i == 0 else c.rjust(w)
-                       for i, (c, w) in enumerate(zip(r, widths))).rstrip()
+                       for i, (c, w) in enumerate(zip(r, widths, strict=True))).rstrip()
              for r in [header, *body]]
     lines.insert(1, '  '.join('-' * w for w in widths))
     return lines
