@@ -181,6 +181,44 @@ def test_driver_model_node_commands_like_the_core(harness: Harness) -> None:
     assert '' in reasons and len(reasons) > 1
 
 
+def test_malformed_detections_and_warnings_are_skipped(harness: Harness,
+                                                       capfd: pytest.CaptureFixture[str]) -> None:
+    """Columns of different lengths or bytes cut short: an error log, and the node goes on."""
+    harness.add(FcwNode(context=harness.context, parameter_overrides=_params(
+        triggers_s=list(GRID.triggers_s))))
+    driver = harness.add(DriverModelNode(context=harness.context, parameter_overrides=_params(
+        reactions_s=list(GRID.reactions_s))))
+    warnings_out = harness.collect(fm.Warnings, '/fcw/warnings')
+    commands_out = harness.collect(fm.BrakeCommands, '/fcw/brake_commands')
+    det_pub = harness.publisher(fm.Detections, '/fcw/detections')
+    warn_pub = harness.publisher(fm.Warnings, '/fcw/warnings', subscribers=2)
+    scen_pub = harness.publisher(fm.Scenario, '/fcw/scenario')
+    bad_case, good_case = small_cases(2)
+    series, warnings, _ = _stages(bad_case)
+    bad_detections = conv.detections_to_msg(bad_case.case_id, bad_case.t, series, range_m=50.0,
+                                            mount_x=0.0, mount_y=0.0, visibility='centre')
+    bad_detections.series[0].detected = bad_detections.series[0].detected[:-3]
+    det_pub.publish(bad_detections)
+    bad_warnings = conv.warnings_to_msg(bad_case.case_id, warnings)
+    bad_warnings.delay = bad_warnings.delay[:-1]
+    scen_pub.publish(conv.case_to_scenario(bad_case))
+    warn_pub.publish(bad_warnings)
+    # then a good case through both nodes
+    scen_pub.publish(conv.case_to_scenario(good_case))
+    good_series = detect_many(good_case, GRID.fovs_deg)
+    det_pub.publish(conv.detections_to_msg(good_case.case_id, good_case.t, good_series,
+                                           range_m=50.0, mount_x=0.0, mount_y=0.0,
+                                           visibility='centre'))
+    harness.wait(commands_out, 1)
+    assert [m.case_id for m in commands_out] == [good_case.case_id]
+    # the tester's bad warnings plus the fcw node's good ones
+    assert good_case.case_id in {m.case_id for m in warnings_out}
+    assert driver.cases_done == 1
+    err = capfd.readouterr().err
+    assert 'skipping malformed detections' in err and 'series[0].detected' in err
+    assert 'skipping malformed warnings' in err and 'warnings.delay' in err
+
+
 def test_evaluator_node_outcomes_tables_and_bag(harness: Harness, tmp_path: Path) -> None:
     outcomes_csv, summary_csv, bag = tmp_path / 'o.csv', tmp_path / 's.csv', tmp_path / 'bag'
     evaluator = harness.add(EvaluatorNode(context=harness.context, parameter_overrides=_params(
