@@ -53,7 +53,8 @@ _I32 = struct.Struct('<i')
 _U32 = struct.Struct('<I')
 _F64 = struct.Struct('<d')
 _TIME = struct.Struct('<iI')
-# The few distinct strings of the tables (outcomes, reasons), encoded once.
+# The few distinct strings of the tables (outcomes, reasons), encoded once (length, text,
+# NUL and the padding to 4 bytes).
 _ENCODED: dict[str, bytes] = {}
 _DECODED: dict[bytes, str] = {name.encode(): name for name in (
     '', 'avoided', 'mitigated', 'no_effect', 'not_detected', 'brake_after_impact',
@@ -61,72 +62,85 @@ _DECODED: dict[bytes, str] = {name.encode(): name for name in (
 
 
 class CdrWriter:
-    """Little-endian CDR, written as a list of byte blocks joined once at the end."""
+    """Little-endian CDR, appended to one ``bytearray``.
 
-    __slots__ = ('_parts', '_pos')
+    The payload starts after the 4-byte encapsulation header, so the alignment of a field
+    is that of ``len(buffer) - 4``: for 4-byte fields the length itself will do.
+    """
+
+    __slots__ = ('_buf',)
 
     def __init__(self) -> None:
-        self._parts: list[bytes] = [_LE]
-        self._pos = 0   # offset in the payload (alignment counts from there)
-
-    def _align(self, size: int) -> None:
-        pad = -self._pos % size
-        if pad:
-            self._parts.append(_ZEROS[:pad])
-            self._pos += pad
-
-    def _put(self, data: bytes) -> None:
-        self._parts.append(data)
-        self._pos += len(data)
+        self._buf = bytearray(_LE)
 
     def header(self, stamp: Stamp, frame_id: str) -> None:
         """A ``std_msgs/Header`` (the payload starts aligned)."""
-        self._align(4)
-        self._put(_TIME.pack(int(stamp[0]), int(stamp[1])))
+        self._buf += _TIME.pack(int(stamp[0]), int(stamp[1]))
         self.string(frame_id)
 
     def uint32(self, value: int) -> None:
-        self._align(4)
-        self._put(_U32.pack(value))
+        buf = self._buf
+        pad = -len(buf) & 3
+        if pad:
+            buf += _ZEROS[:pad]
+        buf += _U32.pack(value)
 
     def float64(self, value: float) -> None:
-        self._align(8)
-        self._put(_F64.pack(value))
+        buf = self._buf
+        pad = -(len(buf) - 4) & 7
+        if pad:
+            buf += _ZEROS[:pad]
+        buf += _F64.pack(value)
 
     def float64s(self, *values: float) -> None:
         """Several float64 fields in a row."""
-        self._align(8)
-        self._put(struct.pack(f'<{len(values)}d', *values))
+        buf = self._buf
+        pad = -(len(buf) - 4) & 7
+        if pad:
+            buf += _ZEROS[:pad]
+        buf += struct.pack(f'<{len(values)}d', *values)
 
     def boolean(self, value: bool) -> None:
-        self._put(b'\x01' if value else b'\x00')
+        self._buf += b'\x01' if value else b'\x00'
 
     def string(self, value: str) -> None:
-        data = value.encode('utf-8') + b'\x00'
-        self._align(4)
-        self._put(_U32.pack(len(data)) + data)
+        buf = self._buf
+        pad = -len(buf) & 3
+        if pad:
+            buf += _ZEROS[:pad]
+        data = value.encode('utf-8')
+        buf += _U32.pack(len(data) + 1)
+        buf += data
+        buf += b'\x00'
+
+    def _count_then_align8(self, count: int) -> None:
+        buf = self._buf
+        pad = -len(buf) & 3
+        if pad:
+            buf += _ZEROS[:pad]
+        buf += _U32.pack(count)
+        if count:
+            pad = -(len(buf) - 4) & 7
+            if pad:
+                buf += _ZEROS[:pad]
 
     def float64_array(self, values: Any) -> None:
         """A ``float64[]`` from anything numpy turns into a 1-D float array."""
         arr = np.ascontiguousarray(values, dtype='<f8')
-        self.uint32(arr.shape[0])
-        if arr.shape[0]:
-            self._align(8)
-            self._put(arr.tobytes())
+        self._count_then_align8(arr.shape[0])
+        self._buf += arr.data
 
     def float64_list(self, values: Sequence[float]) -> None:
         """A ``float64[]`` from a short list of Python floats (cheaper than numpy for it)."""
         count = len(values)
-        self.uint32(count)
+        self._count_then_align8(count)
         if count:
-            self._align(8)
-            self._put(struct.pack(f'<{count}d', *values))
+            self._buf += struct.pack(f'<{count}d', *values)
 
     def bool_list(self, values: Sequence[bool]) -> None:
         """A ``bool[]`` from a list of Python booleans."""
         self.uint32(len(values))
-        if values:
-            self._put(bytes(values))
+        self._buf += bytes(values)
 
     def uint8_array(self, values: Any) -> None:
         """A ``uint8[]`` (or ``bool[]``: the same bytes) from numbers or booleans."""
@@ -134,43 +148,51 @@ class CdrWriter:
         if arr.dtype != np.uint8:
             arr = arr.astype(np.uint8)
         self.uint32(arr.shape[0])
-        if arr.shape[0]:
-            self._put(arr.tobytes())
+        self._buf += arr.data
 
     bool_array = uint8_array
 
     def string_array(self, values: Sequence[str]) -> None:
+        """A ``string[]``. Each element, padded to 4 bytes, does not depend on where it
+        lands (the count before it is aligned), so the few distinct ones are encoded once;
+        the padding of the last one is not written (the next field may not need it)."""
         self.uint32(len(values))
-        pos = self._pos
+        if not values:
+            return
         chunks = []
         for value in values:
-            encoded = _ENCODED.get(value)
-            if encoded is None:
+            chunk = _ENCODED.get(value)
+            if chunk is None:
                 data = value.encode('utf-8') + b'\x00'
-                encoded = _U32.pack(len(data)) + data
+                chunk = _U32.pack(len(data)) + data + _ZEROS[:-len(data) & 3]
                 if len(_ENCODED) < 1024:
-                    _ENCODED[value] = encoded
-            pad = -pos % 4
-            if pad:
-                chunks.append(_ZEROS[:pad])
-            chunks.append(encoded)
-            pos += pad + len(encoded)
-        self._parts.append(b''.join(chunks))
-        self._pos = pos
+                    _ENCODED[value] = chunk
+            chunks.append(chunk)
+        last = chunks[-1]
+        size = _U32.unpack_from(last)[0]
+        chunks[-1] = last[:4 + size]
+        self._buf += b''.join(chunks)
 
     def getvalue(self) -> bytes:
         """The serialised message (encapsulation header included)."""
-        return b''.join(self._parts)
+        return bytes(self._buf)
+
+
+def _too_short(data: bytes, needed: int) -> ValueError:
+    return ValueError(f'serialised message ends at byte {len(data)}, needs {needed}')
 
 
 class CdrReader:
     """Reads CDR bytes (either endianness) field by field; arrays are numpy views.
 
+    The payload starts at byte 4, so a 4-byte field is aligned when its offset in the
+    whole buffer is, and an 8-byte field when its offset minus 4 is a multiple of 8.
+
     :param data: the serialised message, encapsulation header first
     :raises ValueError: when it is not a plain CDR encapsulation
     """
 
-    __slots__ = ('_data', '_pos', '_end', '_i32', '_u32', '_f64', '_time', '_f64_dtype')
+    __slots__ = ('_data', '_pos', '_u32', '_f64', '_time', '_f64_dtype', '_f64_order')
 
     def __init__(self, data: bytes | bytearray | memoryview):
         data = bytes(data)   # no copy for bytes
@@ -178,61 +200,78 @@ class CdrReader:
         if len(data) < 4 or data[0] != 0 or data[1] not in (0, 1):
             raise ValueError('not a CDR-encoded message')
         little = data[1] == 1
-        order = '<' if little else '>'
-        self._i32 = _I32 if little else struct.Struct('>i')
+        self._f64_order = '<' if little else '>'
         self._u32 = _U32 if little else struct.Struct('>I')
         self._f64 = _F64 if little else struct.Struct('>d')
         self._time = _TIME if little else struct.Struct('>iI')
-        self._f64_dtype = np.dtype(order + 'f8')
+        self._f64_dtype = np.dtype(self._f64_order + 'f8')
         self._pos = 4
-        self._end = len(data)
-
-    def _align(self, size: int) -> None:
-        self._pos += -(self._pos - 4) % size
-
-    def _take(self, size: int) -> int:
-        start = self._pos
-        if start + size > self._end:
-            raise ValueError(f'serialised message ends at byte {self._end}, needs '
-                             f'{start + size}')
-        self._pos = start + size
-        return start
 
     def header(self) -> tuple[Stamp, str]:
-        self._align(4)
-        sec, nanosec = self._time.unpack_from(self._data, self._take(8))
+        pos = self._pos + (-self._pos & 3)
+        try:
+            sec, nanosec = self._time.unpack_from(self._data, pos)
+        except struct.error:
+            raise _too_short(self._data, pos + 8) from None
+        self._pos = pos + 8
         return (sec, nanosec), self.string()
 
     def uint32(self) -> int:
-        self._align(4)
-        return self._u32.unpack_from(self._data, self._take(4))[0]
+        pos = self._pos + (-self._pos & 3)
+        try:
+            value: int = self._u32.unpack_from(self._data, pos)[0]
+        except struct.error:
+            raise _too_short(self._data, pos + 4) from None
+        self._pos = pos + 4
+        return value
 
     def float64(self) -> float:
-        self._align(8)
-        return self._f64.unpack_from(self._data, self._take(8))[0]
+        pos = self._pos + (-(self._pos - 4) & 7)
+        try:
+            value: float = self._f64.unpack_from(self._data, pos)[0]
+        except struct.error:
+            raise _too_short(self._data, pos + 8) from None
+        self._pos = pos + 8
+        return value
 
     def boolean(self) -> bool:
-        return self._data[self._take(1)] != 0
+        pos = self._pos
+        if pos >= len(self._data):
+            raise _too_short(self._data, pos + 1)
+        self._pos = pos + 1
+        return self._data[pos] != 0
 
     def string(self) -> str:
         size = self.uint32()
-        start = self._take(size)
-        end = start + size - 1 if size else start
-        return bytes(self._data[start:end]).decode('utf-8')
+        start = self._pos
+        end = start + size
+        if end > len(self._data):
+            raise _too_short(self._data, end)
+        self._pos = end
+        return self._data[start:end - 1].decode('utf-8') if size else ''
+
+    def _array_start(self, count: int, itemsize: int) -> int:
+        pos = self._pos
+        if itemsize == 8:
+            pos += -(pos - 4) & 7
+        end = pos + count * itemsize
+        if end > len(self._data):
+            raise _too_short(self._data, end)
+        self._pos = end
+        return pos
 
     def float64_array(self) -> NDArray[np.float64]:
         """A read-only ``float64`` view (native byte order: a copy if the data is not)."""
         count = self.uint32()
         if not count:
             return np.empty(0, dtype=np.float64)
-        self._align(8)
-        start = self._take(8 * count)
+        start = self._array_start(count, 8)
         arr = np.frombuffer(self._data, dtype=self._f64_dtype, count=count, offset=start)
         return arr if arr.dtype.isnative else arr.astype(np.float64)
 
     def uint8_array(self) -> NDArray[np.uint8]:
         count = self.uint32()
-        start = self._take(count)
+        start = self._array_start(count, 1)
         return np.frombuffer(self._data, dtype=np.uint8, count=count, offset=start)
 
     def bool_array(self) -> NDArray[np.bool_]:
@@ -243,14 +282,12 @@ class CdrReader:
         count = self.uint32()
         if not count:
             return []
-        self._align(8)
-        start = self._take(8 * count)
-        order = '<' if self._f64 is _F64 else '>'
-        return list(struct.unpack_from(f'{order}{count}d', self._data, start))
+        start = self._array_start(count, 8)
+        return list(struct.unpack_from(f'{self._f64_order}{count}d', self._data, start))
 
     def bool_list(self) -> list[bool]:
         count = self.uint32()
-        start = self._take(count)
+        start = self._array_start(count, 1)
         return [value != 0 for value in self._data[start:start + count]]
 
     def string_array(self) -> list[str]:
@@ -259,16 +296,16 @@ class CdrReader:
         out = []
         try:
             for _ in range(count):
-                pos += -(pos - 4) & 3
+                pos += -pos & 3
                 start = pos + 4
                 pos = start + unpack(data, pos)[0]
                 text = data[start:pos - 1]
                 name = known.get(text)
                 out.append(name if name is not None else text.decode('utf-8'))
         except struct.error:
-            pos = self._end + 1
-        if pos > self._end:
-            raise ValueError(f'serialised message ends at byte {self._end}, needs {pos}')
+            pos = len(data) + 1
+        if pos > len(data):
+            raise _too_short(data, pos)
         self._pos = pos
         return out
 

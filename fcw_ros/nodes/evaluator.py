@@ -26,7 +26,6 @@ from pathlib import Path
 import time
 from typing import Any
 
-from rclpy.serialization import deserialize_message
 from rclpy.task import Future
 
 from fcw_msgs.msg import BrakeCommands, Detections, Outcomes, Scenario, Warnings
@@ -43,7 +42,7 @@ from fcw_ros.core.results import (
     write_summary_csv,
 )
 from fcw_ros.io.bag import BagRecorder, FCW_TOPICS
-from fcw_ros.io.cdr import decode_warnings, encode_outcomes
+from fcw_ros.io.cdr import decode_brake_commands, decode_warnings, encode_outcomes
 from fcw_ros.io.messages import (
     brake_commands_from_msg,
     DecodedScenario,
@@ -248,7 +247,11 @@ class EvaluatorNode(ValidatedNode):
     def on_brake_commands(self, raw: bytes) -> None:
         """Record the brake commands; evaluate the case once all its parts are there."""
         self._record(BRAKE_COMMANDS_TOPIC, raw)
-        msg = deserialize_message(raw, BrakeCommands)   # rclpy: faster here (string column)
+        try:
+            msg = decode_brake_commands(raw)
+        except ValueError as exc:
+            self.get_logger().error(f'ignoring undecodable brake commands: {exc}')
+            return
         self._join(str(msg.case_id), 'commands', msg)
 
     def _join(self, case_id: str, part: str, value: Any) -> None:
