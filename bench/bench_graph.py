@@ -14,12 +14,13 @@ one after the other:
 3. the same graph with ``--no-bag``.
 
 and, for information, :func:`fcw_ros.core.evaluate.run_sweep` alone (no file written).
-It checks that the three runs wrote byte-identical outcomes.csv and summary.csv (exit
-status 1 if not, or if an outcome is missing) and prints, per repetition and as min /
-median: wall and CPU seconds, the ratios graph / core (per repetition, same machine
-state), cases/s, and messages per second (five messages per case are published; nine
-deliveries per case reach a subscriber, eight without the bag: the evaluator receives the
-detections only to record them).
+The order of the three runs turns from one repetition to the next. It checks that they
+wrote byte-identical outcomes.csv and summary.csv (exit status 1 if not, or if an outcome
+is missing) and prints, as min / median over the repetitions: wall and CPU seconds, the
+ratios graph / core of each repetition (the runs of one repetition share the machine's
+state), the ratios of the minimum times, cases/s, and messages per second (five messages
+per case are published and nine deliveries per case reach a subscriber, with or without the
+bag: the evaluator always subscribes to the detections, which it only records).
 
     python bench/bench_graph.py                      # default population (2261 cases), 3 reps
     python bench/bench_graph.py --n 500 --reps 1 --json out.json
@@ -96,9 +97,12 @@ def main(argv: list[str] | None = None) -> int:
     messages = 0
     bag_mb = 0.0
     with tempfile.TemporaryDirectory(prefix='bench_graph_') as tmp:
+        names = list(engines)
         for rep in range(args.reps):
             outputs = {}
-            for name, extra in engines.items():
+            # rotate the order from one repetition to the next (no engine always first)
+            for name in names[rep % 3:] + names[:rep % 3]:
+                extra = engines[name]
                 out = Path(tmp) / f'{name}_{rep}'
                 run_args = sweep.parse_args([*common, '--out', str(out), *extra])
                 seconds, cpu_s, code = _timed(
@@ -144,6 +148,9 @@ def main(argv: list[str] | None = None) -> int:
         **{f'{name}_cpu_s': _stats(values) for name, values in cpu.items()},
         'ratio_graph_to_core': _stats(graph_ratio),
         'ratio_graph_no_bag_to_core': _stats(no_bag_ratio),
+        'ratio_of_min_times_graph_to_core': round(min(wall['graph']) / min(wall['core']), 3),
+        'ratio_of_min_times_graph_no_bag_to_core': round(
+            min(wall['graph_no_bag']) / min(wall['core']), 3),
         'ratio_cpu_graph_to_core': _stats(ratios('graph', 'core', cpu)),
         'ratio_cpu_graph_no_bag_to_core': _stats(ratios('graph_no_bag', 'core', cpu)),
         'ratio_graph_to_run_sweep': _stats(ratios('graph', 'run_sweep', wall)),
@@ -158,6 +165,7 @@ def main(argv: list[str] | None = None) -> int:
         'tables_identical': identical,
         'missing_cases': missing,
         'target_graph_s_met': median_graph <= TARGET_GRAPH_S,
+        # the target on the median of the per-repetition ratios
         'target_ratio_met_with_bag': statistics.median(graph_ratio) <= TARGET_RATIO,
         'target_ratio_met_without_bag': statistics.median(no_bag_ratio) <= TARGET_RATIO,
     }
