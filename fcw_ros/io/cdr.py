@@ -145,7 +145,9 @@ class CdrWriter:
     def uint8_array(self, values: Any) -> None:
         """A ``uint8[]`` (or ``bool[]``: the same bytes) from numbers or booleans."""
         arr = np.ascontiguousarray(values)
-        if arr.dtype != np.uint8:
+        if arr.dtype == np.bool_:
+            arr = arr.view(np.uint8)   # the same bytes, 0 or 1
+        elif arr.dtype != np.uint8:
             arr = arr.astype(np.uint8)
         self.uint32(arr.shape[0])
         self._buf += arr.data
