@@ -12,6 +12,11 @@ driver_model   /fcw/warnings, /fcw/scenario /fcw/brake_commands
 evaluator      every /fcw topic             /fcw/outcomes, MCAP bag, CSV tables
 ============== ============================ =====================================
 
+The nodes publish and subscribe serialised messages: :mod:`fcw_ros.io.cdr` writes the CDR
+of each ``fcw_msgs`` table from the core's objects and reads it back as numpy views, so any
+ROS 2 node (typed or not) can take the place of one of them. Every executable answers
+``--help`` with its topics and parameters.
+
 Importing this package does not import rclpy; import the node modules for the classes.
 """
 
