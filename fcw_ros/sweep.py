@@ -153,12 +153,14 @@ class DataSet:
 
 
 def _bundled_bags() -> list[Path]:
+    """The sample scenario bags, the paper-population sample first (the fallback data)."""
     here = Path(__file__).resolve().parent
     dirs = [here.parent / 'bags', Path(sys.prefix) / 'share' / 'fcw_ros' / 'bags']
     found: list[Path] = []
     for directory in dirs:
         if directory.is_dir():
-            found.extend(sorted(directory.glob('*.mcap')))
+            found.extend(sorted(directory.glob('*.mcap'),
+                                key=lambda path: (path.name != 'paper_sample.mcap', path.name)))
     return found
 
 

@@ -16,12 +16,12 @@ from pathlib import Path
 import tempfile
 from typing import IO
 
-_DOMAIN_LOCK: IO[str] | None = None
 _DOMAIN_RANGE = range(40, 101)
+#: The open lock file of the claimed domain id, held until the session's process ends.
+_HELD_LOCKS: list[IO[str]] = []
 
 
 def _claim_domain_id() -> int:
-    global _DOMAIN_LOCK
     lock_dir = Path(tempfile.gettempdir()) / 'fcw_ros_test_domains'
     lock_dir.mkdir(exist_ok=True)
     start = os.getpid() % len(_DOMAIN_RANGE)
@@ -33,7 +33,7 @@ def _claim_domain_id() -> int:
         except OSError:
             handle.close()
             continue
-        _DOMAIN_LOCK = handle
+        _HELD_LOCKS.append(handle)
         return domain
     raise RuntimeError('no free ROS_DOMAIN_ID in 40..100 for this test session')
 

@@ -43,7 +43,7 @@ from fcw_ros.core.kinematics import (
     counterfactual,
     cyclist_pose,
 )
-from fcw_ros.core.outcome import evaluate_brake, Outcome
+from fcw_ros.core.outcome import evaluate_brake, evaluate_brakes, Outcome
 from fcw_ros.core.params import (
     DEFAULT_DECEL_MPS2,
     PAPER_GRID,
@@ -59,7 +59,7 @@ __all__ = [
     'OUTCOME_COLUMNS', 'Occluder', 'Outcome', 'OutcomeRecord', 'PAPER_GRID', 'ParamGrid',
     'ParameterError', 'SCENARIOS', 'SensorParams', 'Track', 'VISIBILITIES', 'Warning',
     'brake_command', 'build_case', 'car_pose_at_arclength', 'car_state', 'case_from_dict',
-    'counterfactual', 'cyclist_pose', 'detect', 'detect_many', 'evaluate_brake',
+    'counterfactual', 'cyclist_pose', 'detect', 'detect_many', 'evaluate_brake', 'evaluate_brakes',
     'evaluate_case', 'evaluate_case_by_stages', 'grid', 'interp_yaw', 'resample', 'run_sweep',
     'warn',
 ]
