@@ -202,7 +202,10 @@ def test_writer_refuses_to_append_to_another_table(tmp_path: Path) -> None:
 
 
 _SIGINT_CHILD = """
-import sys, time
+import signal, sys, time
+# A child of a background job inherits SIGINT ignored (CI may start us so); Ctrl-C is what
+# this test is about, so give the child Python's own handler back.
+signal.signal(signal.SIGINT, signal.default_int_handler)
 sys.path.insert(0, {root!r})
 from fcw_ros.core.evaluate import OutcomeRecord
 from fcw_ros.core.results import OutcomeWriter
