@@ -36,8 +36,7 @@ case_player:
     publish_poses: false           # true: also car/cyclist PoseStamped and /clock for viewers
     playback_rate: 1.0
 
-evaluator:
-  ros__parameters:
-    outcomes_csv: ''               # e.g. /tmp/fcw/outcomes.csv when run alone
-    summary_csv: ''
-    bag_path: ''                   # e.g. /tmp/fcw/bag (must not exist yet)
+# evaluator: outcomes_csv, summary_csv, bag_path and shutdown_when_done are given on the
+# command line (-p outcomes_csv:=out/outcomes.csv ...) and deliberately not set here: a
+# value for a node in a params file takes precedence over a command-line -p, which ROS 2
+# applies to every node ("/**").
