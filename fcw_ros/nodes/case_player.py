@@ -40,14 +40,13 @@ from fcw_ros.io.cdr import encode_scenario
 from fcw_ros.io.messages import peek_case_id
 from fcw_ros.nodes.common import (
     BRAKE_COMMANDS_TOPIC,
-    DEFAULT_QOS_DEPTH,
     DETECTIONS_TOPIC,
     finite,
     NodeInterface,
     OUTCOMES_TOPIC,
     Param,
     pipeline_qos,
-    QOS_DEPTH_DESCRIPTION,
+    QOS_DEPTH_PARAM,
     run_node,
     SCENARIO_TOPIC,
     ValidatedNode,
@@ -154,8 +153,7 @@ PLAYER_PARAMS = (
           check=_positive('playback_rate'), float_range=(0.0, 1000.0), constraints='> 0'),
     Param('shutdown_when_done', False, 'Stop once every case has been answered on '
           '/fcw/outcomes.', read_only=True),
-    Param('qos_depth', DEFAULT_QOS_DEPTH, QOS_DEPTH_DESCRIPTION, read_only=True,
-          int_range=(1, 1_000_000)),
+    QOS_DEPTH_PARAM,
 )
 
 INTERFACE = NodeInterface(

@@ -300,6 +300,13 @@ class PendingCases(Generic[T]):
 
 # --------------------------------------------------------------------------- command line
 
+#: The output frame id parameter of the processing nodes.
+FRAME_ID_PARAM = Param('frame_id', 'map', 'Frame id of the output header.', read_only=True)
+#: The history depth parameter every node declares.
+QOS_DEPTH_PARAM = Param('qos_depth', DEFAULT_QOS_DEPTH, QOS_DEPTH_DESCRIPTION, read_only=True,
+                        int_range=(1, 1_000_000))
+
+
 @dataclass(frozen=True)
 class NodeInterface:
     """What a node executable tells ``--help``: its topics and its parameter table.

@@ -26,13 +26,13 @@ from fcw_ros.io.cdr import decode_warnings, encode_brake_commands
 from fcw_ros.io.messages import SHARED_SCENARIO_DECODER, warnings_from_msg
 from fcw_ros.nodes.common import (
     BRAKE_COMMANDS_TOPIC,
-    DEFAULT_QOS_DEPTH,
     float_list,
+    FRAME_ID_PARAM,
     NodeInterface,
     Param,
     PendingCases,
     pipeline_qos,
-    QOS_DEPTH_DESCRIPTION,
+    QOS_DEPTH_PARAM,
     run_node,
     SCENARIO_TOPIC,
     ValidatedNode,
@@ -50,9 +50,8 @@ DRIVER_PARAMS = (
           'Deceleration of the warned driver (m/s^2, positive; 0.8 g by default).',
           check=lambda v: check_decel(v, 'decel_mps2'), float_range=(0.0, 50.0),
           constraints='> 0'),
-    Param('frame_id', 'map', 'Frame id of the output header.', read_only=True),
-    Param('qos_depth', DEFAULT_QOS_DEPTH, QOS_DEPTH_DESCRIPTION, read_only=True,
-          int_range=(1, 1_000_000)),
+    FRAME_ID_PARAM,
+    QOS_DEPTH_PARAM,
 )
 
 INTERFACE = NodeInterface(

@@ -52,15 +52,15 @@ from fcw_ros.io.messages import (
 )
 from fcw_ros.nodes.common import (
     BRAKE_COMMANDS_TOPIC,
-    DEFAULT_QOS_DEPTH,
     DETECTIONS_TOPIC,
     finite,
+    FRAME_ID_PARAM,
     NodeInterface,
     OUTCOMES_TOPIC,
     Param,
     PendingCases,
     pipeline_qos,
-    QOS_DEPTH_DESCRIPTION,
+    QOS_DEPTH_PARAM,
     run_node,
     SCENARIO_TOPIC,
     ValidatedNode,
@@ -96,9 +96,8 @@ EVALUATOR_PARAMS = (
     Param('linger_s', 2.0, 'After the last outcome, wait at most this long (s) for recorded '
           'messages still on their way (the detections of the last cases) before finishing.',
           check=lambda v: finite('linger_s', v, minimum=0.0), float_range=(0.0, 60.0)),
-    Param('frame_id', 'map', 'Frame id of the output header.', read_only=True),
-    Param('qos_depth', DEFAULT_QOS_DEPTH, QOS_DEPTH_DESCRIPTION, read_only=True,
-          int_range=(1, 1_000_000)),
+    FRAME_ID_PARAM,
+    QOS_DEPTH_PARAM,
 )
 
 INTERFACE = NodeInterface(

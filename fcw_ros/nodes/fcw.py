@@ -21,13 +21,13 @@ from fcw_ros.core.params import check_trigger, PAPER_GRID
 from fcw_ros.io.cdr import decode_detections, encode_warnings
 from fcw_ros.io.messages import detected_from_msg
 from fcw_ros.nodes.common import (
-    DEFAULT_QOS_DEPTH,
     DETECTIONS_TOPIC,
     float_list,
+    FRAME_ID_PARAM,
     NodeInterface,
     Param,
     pipeline_qos,
-    QOS_DEPTH_DESCRIPTION,
+    QOS_DEPTH_PARAM,
     run_node,
     ValidatedNode,
     WARNINGS_TOPIC,
@@ -41,9 +41,8 @@ FCW_PARAMS = (
           'cyclist is not detected then.',
           check=lambda v: float_list('triggers_s', v, check_trigger),
           constraints='each > 0, no duplicates'),
-    Param('frame_id', 'map', 'Frame id of the output header.', read_only=True),
-    Param('qos_depth', DEFAULT_QOS_DEPTH, QOS_DEPTH_DESCRIPTION, read_only=True,
-          int_range=(1, 1_000_000)),
+    FRAME_ID_PARAM,
+    QOS_DEPTH_PARAM,
 )
 
 INTERFACE = NodeInterface(

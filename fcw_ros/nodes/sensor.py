@@ -20,14 +20,14 @@ from fcw_ros.core.sensor import detect_many
 from fcw_ros.io.cdr import encode_detections
 from fcw_ros.io.messages import SHARED_SCENARIO_DECODER
 from fcw_ros.nodes.common import (
-    DEFAULT_QOS_DEPTH,
     DETECTIONS_TOPIC,
     finite,
     float_list,
+    FRAME_ID_PARAM,
     NodeInterface,
     Param,
     pipeline_qos,
-    QOS_DEPTH_DESCRIPTION,
+    QOS_DEPTH_PARAM,
     run_node,
     SCENARIO_TOPIC,
     ValidatedNode,
@@ -60,9 +60,8 @@ SENSOR_PARAMS = (
     Param('visibility', 'centre',
           "'centre': the cyclist's centre must be seen; 'any_point': the centre or any "
           'corner of its box.', check=_visibility, constraints=' | '.join(VISIBILITIES)),
-    Param('frame_id', 'map', 'Frame id of the output header.', read_only=True),
-    Param('qos_depth', DEFAULT_QOS_DEPTH, QOS_DEPTH_DESCRIPTION, read_only=True,
-          int_range=(1, 1_000_000)),
+    FRAME_ID_PARAM,
+    QOS_DEPTH_PARAM,
 )
 
 INTERFACE = NodeInterface(
