@@ -45,6 +45,7 @@ from typing import Any, TextIO
 
 from fcw_ros import __version__
 from fcw_ros.core.case import Case, SCENARIO_NAMES
+from fcw_ros.core.cli import add_classify_arguments
 from fcw_ros.core.errors import FcwError, FormatError, ParameterError
 from fcw_ros.core.evaluate import OutcomeRecord, tuned_gc
 from fcw_ros.core.params import PAPER_GRID, ParamGrid
@@ -547,12 +548,7 @@ def parse_args(argv: Sequence[str] | None) -> argparse.Namespace:
                         help='graph engine: give up when no outcome comes for S seconds')
     parser.add_argument('--executor', choices=('events', 'single'), default='events',
                         help='graph engine: rclpy executor (default: %(default)s)')
-    parser.add_argument('--traffic', choices=('right', 'left'), default='right',
-                        help='driving side used to classify UNKNOWN cases (as python -m '
-                        'fcw_ros.core does; default: %(default)s)')
-    parser.add_argument('--no-classify', action='store_true',
-                        help='keep UNKNOWN cases UNKNOWN instead of classifying them from '
-                        'their trajectories')
+    add_classify_arguments(parser)
     parser.add_argument('--quiet', action='store_true', help='no progress bar, no table')
     args = parser.parse_args(argv)
     if args.workers < 1:

@@ -337,14 +337,19 @@ def build_parser(prog: str = 'python -m fcw_ros.core') -> argparse.ArgumentParse
     parser.add_argument('--source', metavar='LABEL', dest='source_label',
                         help='data source label written to DIR/run.json (default: from the '
                         'case file name, or "synthetic cases" when every case says so)')
+    add_classify_arguments(parser)
+    parser.add_argument('--quiet', action='store_true', help='no progress on stderr')
+    return parser
+
+
+def add_classify_arguments(parser: argparse.ArgumentParser) -> None:
+    """``--traffic`` and ``--no-classify``, shared by this CLI and ``sweep``."""
     parser.add_argument('--traffic', choices=('right', 'left'), default='right',
                         help='driving side used to classify UNKNOWN cases into nearside and '
                         'farside, turning left and right (default: %(default)s)')
     parser.add_argument('--no-classify', action='store_true',
                         help='keep UNKNOWN cases UNKNOWN instead of classifying them from '
                         'their trajectories')
-    parser.add_argument('--quiet', action='store_true', help='no progress on stderr')
-    return parser
 
 
 def default_classifier(traffic: str = 'right') -> Classifier:
