@@ -124,7 +124,8 @@ def fcw_typestore() -> Typestore:
     return store
 
 
-def _reliable_qos(depth: int) -> Qos:
+def reliable_qos(depth: int) -> Qos:
+    """The offered QoS recorded for a topic: reliable, volatile, keep the last ``depth``."""
     zero = QosTime(0, 0)
     return Qos(QosHistory.KEEP_LAST, depth, QosReliability.RELIABLE, QosDurability.VOLATILE,
                zero, zero, QosLiveliness.AUTOMATIC, zero, False)
@@ -156,7 +157,7 @@ class BagRecorder:
         for key, value in (custom_data or {}).items():
             self._writer.set_custom_data(key, value)
         self._writer.open()
-        qos = [_reliable_qos(qos_depth)]
+        qos = [reliable_qos(qos_depth)]
         self._connections = {
             topic: self._writer.add_connection(topic, msgtype, typestore=store,
                                                offered_qos_profiles=qos)

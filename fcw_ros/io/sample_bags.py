@@ -35,7 +35,7 @@ from pathlib import Path
 import shutil
 import sys
 import tempfile
-from typing import Any, Literal
+from typing import Literal
 
 from fcw_ros.core.case import Case
 from fcw_ros.core.errors import FormatError
@@ -172,21 +172,6 @@ what :func:`fcw_ros.io.pose_bag.write_pose_bag` writes (``fcw.case_id`` and the 
 
 # --------------------------------------------------------------------------- writing
 
-def _qos() -> Any:
-    from rosbags.interfaces import (  # noqa: PLC0415
-        Qos,
-        QosDurability,
-        QosHistory,
-        QosLiveliness,
-        QosReliability,
-        QosTime,
-    )
-
-    zero = QosTime(0, 0)
-    return Qos(QosHistory.KEEP_LAST, 1000, QosReliability.RELIABLE, QosDurability.VOLATILE,
-               zero, zero, QosLiveliness.AUTOMATIC, zero, False)
-
-
 def write_scenario_mcap(path: PathLike, cases: Sequence[Case], *, source: str,
                         custom_data: Mapping[str, str] | None = None,
                         compression: Compression = 'zstd', start_ns: int = START_NS,
@@ -220,6 +205,7 @@ def write_scenario_mcap(path: PathLike, cases: Sequence[Case], *, source: str,
         BAG_VERSION,
         FCW_TOPICS,
         fcw_typestore,
+        reliable_qos,
         SCENARIO_TOPIC,
     )
     from fcw_ros.io.messages import case_to_scenario  # noqa: PLC0415
@@ -242,7 +228,7 @@ def write_scenario_mcap(path: PathLike, cases: Sequence[Case], *, source: str,
         with writer:
             msgtype = FCW_TOPICS[SCENARIO_TOPIC]
             conn = writer.add_connection(SCENARIO_TOPIC, msgtype, typestore=store,
-                                         offered_qos_profiles=[_qos()])
+                                         offered_qos_profiles=[reliable_qos(1000)])
             for i, case in enumerate(cases):
                 stamp_ns = start_ns + i * period_ns
                 msg = case_to_scenario(case, index=i, count=len(cases), source=source)
