@@ -49,6 +49,7 @@ __all__ = [
     'SHARED_SCENARIO_DECODER',
     'ScenarioDecoder',
     'Stamp',
+    'brake_command_columns_fields',
     'brake_commands_fields',
     'brake_commands_from_msg',
     'decode_brake_commands',
@@ -59,6 +60,7 @@ __all__ = [
     'detected_from_msg',
     'detections_fields',
     'detections_from_msg',
+    'encode_brake_command_columns',
     'encode_brake_commands',
     'encode_detections',
     'encode_outcomes',
@@ -583,20 +585,55 @@ def brake_commands_fields(case_id: str,
     :param stamp: header time, or None
     :param frame_id: header frame
     """
-    n = len(commands)
-    has_brake, brake_time = _optional([c.brake_time_s for _, _, c in commands])
+    return brake_command_columns_fields(
+        case_id, fov_deg=[fov for fov, _, _ in commands],
+        trigger_ttc_s=[trigger for _, trigger, _ in commands],
+        reaction_s=[c.reaction_s for _, _, c in commands],
+        brake_time=[c.brake_time_s for _, _, c in commands],
+        deceleration=[c.decel_mps2 for _, _, c in commands],
+        reason=[c.reason for _, _, c in commands], warning_time=warning_time,
+        probability=probability, brake_source=brake_source, reaction_model=reaction_model,
+        jerk=jerk, initial_deceleration=initial_deceleration, grid_keys=grid_keys,
+        grid_values=grid_values, stamp=stamp, frame_id=frame_id)
+
+
+def brake_command_columns_fields(
+        case_id: str, *, fov_deg: Sequence[float], trigger_ttc_s: Sequence[float],
+        reaction_s: Sequence[float], brake_time: Sequence[float | None],
+        deceleration: Sequence[float], reason: Sequence[str],
+        warning_time: Sequence[float | None] | None = None,
+        probability: Sequence[float] | None = None,
+        brake_source: Sequence[str] | None = None,
+        reaction_model: Sequence[str] | None = None,
+        jerk: Sequence[float | None] | None = None,
+        initial_deceleration: Sequence[float] | None = None,
+        grid_keys: Sequence[str] = (), grid_values: Sequence[Sequence[str]] | None = None,
+        stamp: Any = None, frame_id: str = 'map') -> dict[str, Any]:
+    """:func:`brake_commands_fields` from one column per command field (the entries'
+    FOV, trigger, reaction time, brake onset or None, deceleration and reason, in grid
+    order): the driver_model node builds its table column by column.
+
+    :raises ValueError: when a column's length differs from ``fov_deg``'s
+    """
+    n = len(fov_deg)
+    for name, column in (('trigger_ttc_s', trigger_ttc_s), ('reaction_s', reaction_s),
+                         ('brake_time', brake_time), ('deceleration', deceleration),
+                         ('reason', reason)):
+        if len(column) != n:
+            raise ValueError(f'column {name}: {len(column)} values for {n} entries')
+    has_brake, brake_times = _optional(brake_time)
     has_warning, warned = _optional([] if warning_time is None else
                                     _given(warning_time, n, None, 'warning_time'))
     ramp, jerks = _optional(_given(jerk, n, None, 'jerk'))
     return {
         'header': _header(stamp, frame_id), 'case_id': case_id,
-        'fov_deg': [float(fov) for fov, _, _ in commands],
-        'trigger_ttc_s': [float(trigger) for _, trigger, _ in commands],
-        'reaction_s': [float(c.reaction_s) for _, _, c in commands],
-        'has_brake_time': has_brake, 'brake_time': brake_time,
-        'deceleration': [float(c.decel_mps2) for _, _, c in commands],
-        'applies': [c.reason == '' for _, _, c in commands],
-        'reason': [c.reason for _, _, c in commands],
+        'fov_deg': [float(fov) for fov in fov_deg],
+        'trigger_ttc_s': [float(trigger) for trigger in trigger_ttc_s],
+        'reaction_s': [float(r) for r in reaction_s],
+        'has_brake_time': has_brake, 'brake_time': brake_times,
+        'deceleration': [float(a) for a in deceleration],
+        'applies': [why == '' for why in reason],
+        'reason': list(reason),
         'has_warning_time': has_warning, 'warning_time': warned,
         'probability': [float(p) for p in _given(probability, n, 1.0, 'probability')],
         'brake_source': (_given(brake_source, n, '', 'brake_source')
@@ -733,6 +770,7 @@ encode_scenario = _serialised('Scenario', scenario_fields)
 encode_detections = _serialised('Detections', detections_fields)
 encode_warnings = _serialised('Warnings', warnings_fields)
 encode_brake_commands = _serialised('BrakeCommands', brake_commands_fields)
+encode_brake_command_columns = _serialised('BrakeCommands', brake_command_columns_fields)
 encode_outcomes = _serialised('Outcomes', outcomes_fields)
 
 

@@ -7,8 +7,10 @@ case decides ``original_brake_earlier``; the case is kept by id until its warnin
 and publishes one ``fcw_msgs/BrakeCommands`` per case on ``/fcw/brake_commands``
 (SPEC.md section 4): for every warning (FOV, trigger) and every configured reaction time (or
 each reaction bin or draw of a distribution, SPEC-models M4, or of the looming model, M11),
-the core's :func:`fcw_ros.core.models.pipeline.bin_onsets` gives the onset and whether it
-applies (:func:`fcw_ros.core.driver.brake_onsets`: the one onset rule of the core), with
+the core's :func:`fcw_ros.core.models.pipeline.fixed_onsets` (fixed reaction times: every
+entry of a case in one call) or :func:`~fcw_ros.core.models.pipeline.bin_onsets` (the bins
+of a distribution) gives the onset and whether it applies
+(:func:`fcw_ros.core.driver.brake_onsets`: the one onset rule of the core), with
 its probability, reaction model and initial deceleration (``driver.assist``, M5); the
 evaluator merges the bins with the core's ``bin_rows``.
 """
@@ -21,7 +23,7 @@ from typing import Any
 
 from fcw_msgs.msg import BrakeCommands, Warnings
 from fcw_ros.core.case import Case
-from fcw_ros.core.driver import BrakeCommand
+from fcw_ros.core.driver import BRAKE_SOURCES, REASONS
 from fcw_ros.core.errors import CaseError
 from fcw_ros.core.fcw import Warning
 from fcw_ros.core.models import ModelConfig, PAPER, parse_value
@@ -31,13 +33,14 @@ from fcw_ros.core.models.pipeline import (
     CaseWork,
     Decision,
     effective_decel,
+    fixed_onsets,
     reaction_bins,
 )
 from fcw_ros.core.params import check_reaction, PAPER_GRID
 from fcw_ros.io.bag import BRAKE_COMMANDS_TOPIC, SCENARIO_TOPIC, WARNINGS_TOPIC
 from fcw_ros.io.messages import (
     decode_warnings,
-    encode_brake_commands,
+    encode_brake_command_columns,
     grid_rows,
     warnings_from_msg,
 )
@@ -157,37 +160,76 @@ class DriverModelNode(CaseJoiningNode):
                 settings[upstream] = found
             return found
 
-        work: CaseWork | None = None   # the case's shared work (the assist's a0), when needed
-        commands, sources, rows, warned, jerks = [], [], [], [], []
-        probabilities, models, a0s = [], [], []
-        for (fov, warning), reason, aeb, row, (texts, _), (decel, jerk, config) in (
-                (w, r, a, up, pt, setting) for w, r, a, up in zip(
-                    warnings, reasons, aeb_onsets, rows_in, strict=True)
-                for pt, setting in zip(points, settings_of(up), strict=True)):
-            # one entry per reaction bin (a fixed reaction time, or the bins and draws of
-            # SPEC-models M4 / M11) with its probability, onset and a0, by the core's rule
-            # (bin_onsets, core.driver.brake_onsets)
-            if work is None:
-                work = CaseWork(case)
-            for bins in self._bins(work, config, warning, reason, aeb, reactions):
-                model = 'fixed' if bins.fixed else config.reaction_model
-                onsets = [None if math.isnan(o) else float(o) for o in bins.onsets]
-                for r, onset, why, source, p, a0 in zip(
-                        bins.reactions.tolist(), onsets, bins.reasons, bins.sources,
-                        bins.probabilities.tolist(), bins.a0.tolist(), strict=True):
-                    commands.append((fov, warning.trigger_ttc_s,
-                                     BrakeCommand(r, onset, decel, why)))
-                    sources.append(source)
-                    rows.append(row + texts)
-                    warned.append(warning.warning_time_s)
-                    jerks.append(jerk)
-                    probabilities.append(p)
-                    models.append(model)
-                    a0s.append(a0)
+        # every (entry, point) of the message in order: (fov, warning, reason, aeb onset,
+        # row, texts, (decel, jerk, config))
+        entries = [(fov, warning, reason, aeb, row, texts, setting)
+                   for (fov, warning), reason, aeb, row in zip(
+                       warnings, reasons, aeb_onsets, rows_in, strict=True)
+                   for (texts, _), setting in zip(points, settings_of(row), strict=True)]
+        work = CaseWork(case)   # the case's shared work (the looming stimulus, ...)
+        # fixed reaction times (one bin each): the onsets of all entries of one setting by
+        # one core call (fixed_onsets, core.driver.brake_onsets); entry outer, DR inner
+        is_fixed: dict[int, bool] = {}   # per setting (config object)
+        groups: dict[int, list[int]] = {}   # fixed setting -> its entries
+        for i, entry in enumerate(entries):
+            config = entry[6][2]
+            key = id(config)
+            if key not in is_fixed:
+                is_fixed[key] = reaction_bins(work, config, None) is None
+            if is_fixed[key]:
+                groups.setdefault(key, []).append(i)
+        at: dict[int, tuple[Any, int]] = {}   # entry -> (the setting's onset lists, offset)
+        for members in groups.values():
+            config = entries[members[0]][6][2]
+            found = fixed_onsets(work, config,
+                                 [entries[i][1].warning_time_s for i in members],
+                                 [entries[i][2] for i in members],
+                                 [entries[i][3] for i in members], reactions)
+            lists = (found.onsets.tolist(), [REASONS[c] for c in found.reason.tolist()],
+                     [BRAKE_SOURCES[c] for c in found.source_codes.tolist()],
+                     found.a0.tolist())
+            for position, i in enumerate(members):
+                at[i] = (lists, position * len(reactions))
+        fovs, triggers, reaction_col, onset_col, decels, why_col = [], [], [], [], [], []
+        sources, rows, warned, jerks, probabilities, models, a0s = [], [], [], [], [], [], []
+        for i, (fov, warning, reason, aeb, row, texts, (decel, jerk, config)) in enumerate(
+                entries):
+            full_row = row + texts
+            found_at = at.get(i)
+            if found_at is not None:   # fixed reaction times
+                (onsets, whys, whos, a0_list), offset = found_at
+                n = len(reactions)
+                end = offset + n
+                reaction_col += reactions
+                onset_col += [None if math.isnan(o) else o for o in onsets[offset:end]]
+                why_col += whys[offset:end]
+                sources += whos[offset:end]
+                a0s += a0_list[offset:end]
+                probabilities += [1.0] * n
+                models += ['fixed'] * n
+            else:   # the bins of a distribution (M4) or of the looming model (M11)
+                bins = self._bins(work, config, warning, reason, aeb)
+                model = config.reaction_model
+                n = bins.reactions.shape[0]
+                reaction_col += bins.reactions.tolist()
+                onset_col += [None if math.isnan(o) else float(o) for o in bins.onsets]
+                why_col += bins.reasons
+                sources += bins.sources
+                a0s += bins.a0.tolist()
+                probabilities += bins.probabilities.tolist()
+                models += [model] * n
+            fovs += [fov] * n
+            triggers += [warning.trigger_ttc_s] * n
+            decels += [decel] * n
+            rows += [full_row] * n
+            warned += [warning.warning_time_s] * n
+            jerks += [jerk] * n
         spec_models = any(m != 'fixed' for m in models) or any(a0s)
         all_keys = tuple(upstream_keys) + keys
-        self.publisher.publish(encode_brake_commands(
-            case.case_id, commands, brake_source=sources, warning_time=warned,
+        self.publisher.publish(encode_brake_command_columns(
+            case.case_id, fov_deg=fovs, trigger_ttc_s=triggers, reaction_s=reaction_col,
+            brake_time=onset_col, deceleration=decels, reason=why_col, brake_source=sources,
+            warning_time=warned,
             jerk=jerks if any(j is not None for j in jerks) else None,
             probability=probabilities if spec_models else None,
             reaction_model=models if spec_models else None,
@@ -196,24 +238,22 @@ class DriverModelNode(CaseJoiningNode):
             stamp=self.stamp_pair(), frame_id=self.p['frame_id']))
         self.cases_done += 1
 
-
     def _config(self, point: dict[str, Any]) -> ModelConfig:
         """The driver and brake keys of one grid point (the node's values elsewhere)."""
         return PAPER.replace({name: point.get(name, self.p[name]) for name in DRIVER_KEYS})
 
     @staticmethod
     def _bins(work: CaseWork, config: ModelConfig, warning: Warning, reason: str,
-              aeb: float | None, reactions: Sequence[float]) -> list[Bins]:
+              aeb: float | None) -> Bins:
         """The reaction bins of one warning entry: those of the distribution (SPEC-models
-        M4) or of the looming model (M11, :func:`~fcw_ros.core.models.pipeline.reaction_bins`),
-        else one per fixed reaction time (``driver.assist``, M5)."""
+        M4) or of the looming model (M11, :func:`~fcw_ros.core.models.pipeline.reaction_bins`)
+        with their onsets (:func:`~fcw_ros.core.models.pipeline.bin_onsets`); fixed reaction
+        times are :func:`~fcw_ros.core.models.pipeline.fixed_onsets` in :meth:`_respond`."""
         decision = Decision(warning.warning_time_s, reason)
         onset = None if aeb is None else Decision(aeb, '')
         found = reaction_bins(work, config, decision)
-        if found is None:
-            return [bin_onsets(work, config, decision, onset, None, None, float(r))
-                    for r in reactions]
-        return [bin_onsets(work, config, decision, onset, found[0], found[1], None)]
+        assert found is not None
+        return bin_onsets(work, config, decision, onset, found[0], found[1], None)
 
 
 def main(argv: Sequence[str] | None = None) -> int:

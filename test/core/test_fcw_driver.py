@@ -170,3 +170,32 @@ def test_brake_onsets_is_the_one_onset_rule() -> None:
     command = brake_command(case, warn(case.t, np.ones_like(case.t, dtype=bool), 0.5), 0.1,
                             DEFAULT_DECEL_MPS2)
     assert (command.brake_time_s, command.reason) == (-0.4, 'original_brake_earlier')
+
+
+@pytest.mark.parametrize('assist', [False, True])
+def test_fixed_onsets_of_many_entries_equal_each_entry_alone(assist: bool) -> None:
+    """pipeline.fixed_onsets (the driver_model node's call for every entry of a case at
+    once, entry outer, reaction inner) gives, element for element, what brake_onsets gives
+    for each (entry, reaction) on its own: t_w + DR, the earlier AEB onset, the reasons."""
+    from fcw_ros.core.driver import brake_onsets, driver_onset
+    from fcw_ros.core.models.pipeline import CaseWork, fixed_onsets
+
+    case = longitudinal(12.0, 4.0, original_brake_time=-0.6)
+    config = ModelConfig().replace({'driver.assist': assist, 'brake.model': 'ramp'})
+    warnings = [-2.31, None, -1.05, -0.2, None, -0.71]
+    reasons = ['', 'not_detected', '', '', 'no_threat_predicted', '']
+    aebs = [None, -0.9, -1.4, None, None, -0.7]
+    reactions = [0.0, 0.4, 1.1]
+    found = fixed_onsets(CaseWork(case), config, warnings, reasons, aebs, reactions)
+    k = 0
+    for t_w, why, aeb in zip(warnings, reasons, aebs, strict=True):
+        for reaction in reactions:
+            one = brake_onsets(case, np.array([driver_onset(t_w, reaction)]),
+                               None if aeb is None else aeb, why,
+                               decel=DEFAULT_DECEL_MPS2, assist=assist, ramp=True)
+            np.testing.assert_array_equal(found.onsets[k], one.onsets[0])
+            assert (found.reason[k], found.from_aeb[k], found.live[k], found.a0[k]) == (
+                one.reason[0], one.from_aeb[0], one.live[0], one.a0[0])
+            k += 1
+    assert k == found.onsets.shape[0] == 18
+    assert found.from_aeb.any() and found.live.any() and not found.live.all()

@@ -37,6 +37,7 @@ from fcw_ros.core.driver import (
     driver_onset,
     NO_THREAT_PREDICTED,
     NOT_DETECTED,
+    Onsets,
     ORIGINAL_BRAKE_EARLIER,
     ORIGINAL_BRAKE_STRONGER,
     REASON_CODES as _REASON_CODE,
@@ -56,9 +57,9 @@ __all__ = ['BRAKE_AFTER_IMPACT', 'NOT_DETECTED', 'NO_THREAT_PREDICTED', 'ORIGINA
            'ORIGINAL_BRAKE_STRONGER', 'WARNING_AFTER_IMPACT', 'Bins', 'CaseWork', 'Decision',
            'OUTCOME_KINDS', 'REASONS', 'REASON_CODE', 'Row', 'bin_onsets', 'bin_rows',
            'brake_rows', 'decide', 'decide_aeb', 'decide_brake_threat', 'decides_at',
-           'decision_window', 'effective_decel', 'evaluate_config', 'fcw_decisions', 'merge_bins',
-           'onset_rule', 'prefetch_ttc', 'reaction_bins', 'sensor_detections', 'sensor_series',
-           'ttc_horizon', 'ttc_limit', 'ttc_series']
+           'decision_window', 'effective_decel', 'evaluate_config', 'fcw_decisions',
+           'fixed_onsets', 'merge_bins', 'onset_rule', 'prefetch_ttc', 'reaction_bins',
+           'sensor_detections', 'sensor_series', 'ttc_horizon', 'ttc_limit', 'ttc_series']
 
 BoolArray = NDArray[np.bool_]
 FloatArray = NDArray[np.float64]
@@ -555,34 +556,57 @@ def reaction_bins(work: CaseWork, config: ModelConfig, warning: Decision | None
     return response.bins(rate, start, noise)
 
 
+def fixed_onsets(work: CaseWork, config: ModelConfig, warning_times: Sequence[float | None],
+                 none_reasons: Sequence[str], aeb_times: Sequence[float | None],
+                 reactions: Sequence[float]) -> Onsets:
+    """The brake onsets of fixed reaction times (one bin each) of many entries at once: every
+    entry (its FCW warning time, why nobody is warned, the AEB's onset; None: none) with
+    every reaction, entry outer, reaction inner, by one
+    :func:`~fcw_ros.core.driver.brake_onsets` (the driver's onset ``t_w + DR`` of
+    :func:`~fcw_ros.core.driver.driver_onset`, SPEC 4, M3, M5). :func:`bin_onsets` (a fixed
+    reaction), the driver_model node (all entries of a case) and :func:`_fixed_rows` use it.
+
+    :param warning_times: per entry, the warning time (s) or None
+    :param none_reasons: per entry, why nobody brakes without an onset ('': not_detected)
+    :param aeb_times: per entry, the AEB onset (s) or None
+    :param reactions: the fixed reaction times (s)
+    """
+    driver = [driver_onset(t_w, float(r)) for t_w in warning_times for r in reactions]
+    per_entry = len(reactions)
+    aeb = [math.nan if t is None else t for t in aeb_times for _ in range(per_entry)]
+    reasons = [why for why in none_reasons for _ in range(per_entry)]
+    return brake_onsets(work.case, np.array(driver, dtype=np.float64),
+                        np.array(aeb, dtype=np.float64), reasons,
+                        decel=effective_decel(work.case, config), assist=config.driver_assist,
+                        ramp=stages.BRAKE.model(config.brake_model).ramp)
+
+
 def bin_onsets(work: CaseWork, config: ModelConfig, warning: Decision | None,
                aeb: Decision | None, steps: NDArray[np.int64] | None,
                probabilities: FloatArray | None, reaction_s: float | None) -> Bins:
     """The brake onset of each reaction bin and the SPEC 4 / M5 rules (see
-    :func:`brake_rows`, whose parameters these are)."""
-    decel = effective_decel(work.case, config)
-    fixed = steps is None
-    if steps is None:
-        reactions = np.array([float(reaction_s if reaction_s is not None else 0.0)])
-        probs = np.ones(1)
-        driver = np.full(1, math.nan)
-        if warning is not None:
-            driver[0] = driver_onset(warning.time_s, float(reactions[0]))
-    else:
-        assert probabilities is not None
-        reactions = steps / _PER_SECOND
-        probs = probabilities
-        driver = np.full(steps.shape[0], math.nan)
-        if warning is not None and warning.time_s is not None:
-            # on the grid, round(t_w + k dt, 9) is the float nearest to (j_w + k) / 100
-            driver = (round(warning.time_s * _PER_SECOND) + steps) / _PER_SECOND
+    :func:`brake_rows`, whose parameters these are; a fixed reaction by
+    :func:`fixed_onsets`)."""
     none_reason = (warning.reason if warning is not None else
                    aeb.reason if aeb is not None else NOT_DETECTED)
-    found = brake_onsets(work.case, driver, None if aeb is None else aeb.time_s, none_reason,
-                         decel=decel, assist=config.driver_assist,
+    aeb_time = None if aeb is None else aeb.time_s
+    if steps is None:
+        reaction = float(reaction_s if reaction_s is not None else 0.0)
+        found = fixed_onsets(work, config, [None if warning is None else warning.time_s],
+                             [none_reason], [aeb_time], [reaction])
+        return Bins(np.array([reaction]), np.ones(1), found.onsets, found.from_aeb,
+                    found.reason, found.a0, found.live, True)
+    assert probabilities is not None
+    reactions = steps / _PER_SECOND
+    driver = np.full(steps.shape[0], math.nan)
+    if warning is not None and warning.time_s is not None:
+        # on the grid, round(t_w + k dt, 9) is the float nearest to (j_w + k) / 100
+        driver = (round(warning.time_s * _PER_SECOND) + steps) / _PER_SECOND
+    found = brake_onsets(work.case, driver, aeb_time, none_reason,
+                         decel=effective_decel(work.case, config), assist=config.driver_assist,
                          ramp=stages.BRAKE.model(config.brake_model).ramp)
-    return Bins(reactions, probs, found.onsets, found.from_aeb, found.reason, found.a0,
-                found.live, fixed)
+    return Bins(reactions, probabilities, found.onsets, found.from_aeb, found.reason, found.a0,
+                found.live, False)
 
 
 def bin_rows(work: CaseWork, config: ModelConfig, decel: float, bins: Bins,
@@ -718,23 +742,19 @@ def _fixed_rows(work: CaseWork, config: ModelConfig, fovs: Sequence[float],
     counterfactual in one pass."""
     decel = effective_decel(work.case, config)
     plan = []
-    driver: list[float] = []
-    aeb_onsets: list[float] = []
+    warning_times: list[float | None] = []
+    aeb_times: list[float | None] = []
     none_reasons: list[str] = []
     for fov, (warnings, aeb) in zip(fovs, decisions, strict=True):
-        aeb_time = math.nan if aeb is None or aeb.time_s is None else aeb.time_s
+        aeb_time = None if aeb is None else aeb.time_s
         for trigger, warning in zip(triggers, warnings, strict=True):
-            none_reason = (warning.reason if warning is not None else
-                           aeb.reason if aeb is not None else NOT_DETECTED)
             warning_time = warning.time_s if warning is not None else None
-            for reaction in reactions:
-                plan.append((fov, trigger, float(reaction), warning_time))
-                driver.append(driver_onset(warning_time, float(reaction)))
-                aeb_onsets.append(aeb_time)
-                none_reasons.append(none_reason)
-    found = brake_onsets(work.case, np.array(driver), np.array(aeb_onsets), none_reasons,
-                         decel=decel, assist=config.driver_assist,
-                         ramp=stages.BRAKE.model(config.brake_model).ramp)
+            warning_times.append(warning_time)
+            none_reasons.append(warning.reason if warning is not None else
+                                aeb.reason if aeb is not None else NOT_DETECTED)
+            aeb_times.append(aeb_time)
+            plan += [(fov, trigger, float(reaction), warning_time) for reaction in reactions]
+    found = fixed_onsets(work, config, warning_times, none_reasons, aeb_times, reactions)
     onsets = found.onsets.tolist()
     a0s = found.a0.tolist()
     live = found.live.tolist()
