@@ -19,8 +19,9 @@ import time
 from typing import Any
 
 from fcw_ros.core.case import Case
+from fcw_ros.core.columns import join_records
 from fcw_ros.core.errors import OutputError
-from fcw_ros.core.evaluate import tuned_gc
+from fcw_ros.core.evaluate import OutcomeRecord, tuned_gc
 from fcw_ros.core.params import ParamGrid
 from fcw_ros.engines.base import EngineResult, Job, ProgressFn, RecordSink, StopFn
 from fcw_ros.io.params_file import load_params_file
@@ -112,8 +113,14 @@ def run_graph(cases: Sequence[Case], grid: ParamGrid, *, source: str = '',
         graph = _NodeGraph(stack, grid, collected.on_case, bag_path=str(bag_path),
                            params_file=params_file, max_in_flight=max_in_flight,
                            depth=max(len(cases), max_in_flight, 1) + 8, executor=executor)
-        interrupted, stalled = graph.play(cases, source, collected, stop=stop,
-                                          stall_timeout_s=stall_timeout_s, progress=progress)
+        try:
+            interrupted, stalled = graph.play(cases, source, collected, stop=stop,
+                                              stall_timeout_s=stall_timeout_s,
+                                              progress=progress)
+        finally:   # the finished cases written whatever ended the run
+            collected.flush()
+        if collected.write_failed is not None:
+            raise collected.write_failed
         graph.close()   # the bag finalised before its count is read
         records, messages = graph.evaluator.records(), graph.messages_recorded()
     return EngineResult(records, collected.finished, collected.invalid, interrupted, stalled,
@@ -121,11 +128,19 @@ def run_graph(cases: Sequence[Case], grid: ParamGrid, *, source: str = '',
                         str(bag_path) if bag_path else None)
 
 
+#: Finished cases whose records reach the sink in one write (the core engine writes a task
+#: of up to 256 cases at a time): outcomes.csv is formatted column by column per write, so a
+#: write per case cost more than the formatting of the rows.
+WRITE_CASES = 64
+
+
 class _Collected:
     """What the evaluator has finished: case ids, invalid cases, records into the sink.
 
-    A write error (a full disk) is kept and raised out of the spin loop, not inside the
-    executor's callback.
+    The records of finished cases go to the sink :data:`WRITE_CASES` cases at a time and
+    when the run ends (:meth:`flush`: finished, interrupted or stalled), so an interrupted
+    run keeps every finished case. A write error (a full disk) is kept and raised out of
+    the spin loop, not inside the executor's callback.
     """
 
     def __init__(self, sink: RecordSink | None, progress: ProgressFn | None):
@@ -135,6 +150,7 @@ class _Collected:
         self.invalid: dict[str, str] = {}
         self.write_failed: OutputError | None = None
         self.last_news = time.monotonic()
+        self._unwritten: list[Sequence[OutcomeRecord]] = []
 
     def on_case(self, result: Any) -> None:
         """The evaluator's callback (a :class:`fcw_ros.nodes.evaluator.CaseResult`)."""
@@ -143,12 +159,21 @@ class _Collected:
             self.invalid[result.case_id] = result.error
         self.last_news = time.monotonic()
         if self.sink is not None and result.records and self.write_failed is None:
-            try:
-                self.sink.write(result.records)
-            except OutputError as exc:
-                self.write_failed = exc
+            self._unwritten.append(result.records)
+            if len(self._unwritten) >= WRITE_CASES:
+                self.flush()
         if self.progress is not None:
             self.progress(len(self.finished))
+
+    def flush(self) -> None:
+        """Write the records not written yet (one write; a failure is kept)."""
+        parts, self._unwritten = self._unwritten, []
+        if self.sink is None or not parts or self.write_failed is not None:
+            return
+        try:
+            self.sink.write(join_records(*parts))
+        except OutputError as exc:
+            self.write_failed = exc
 
 
 class _NodeGraph:

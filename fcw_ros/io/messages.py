@@ -35,6 +35,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from fcw_ros.core.case import Case, case_from_dict
+from fcw_ros.core.columns import OutcomeColumns
 from fcw_ros.core.driver import BrakeCommand
 from fcw_ros.core.errors import CaseError
 from fcw_ros.core.evaluate import OutcomeRecord
@@ -688,6 +689,10 @@ def outcomes_fields(case_id: str, scenario: str, weight: float,
     ``brake_source``, ``reaction_model``, ``grid_values``), else their defaults (1,
     ``'driver'`` where there is a brake time, ``'fixed'``, none).
     """
+    if isinstance(records, OutcomeColumns):
+        return _outcome_columns_fields(case_id, scenario, weight, records, valid=valid,
+                                       error=error, grid_keys=grid_keys, stamp=stamp,
+                                       frame_id=frame_id)
     has_warning, warning_time = _optional([r.warning_time_s for r in records])
     has_brake, brake_time = _optional([r.brake_time_s for r in records])
     return {
@@ -714,6 +719,38 @@ def outcomes_fields(case_id: str, scenario: str, weight: float,
 
 
 _RECORD_FIELDS = frozenset(f.name for f in dataclasses.fields(OutcomeRecord))
+
+
+def _outcome_columns_fields(case_id: str, scenario: str, weight: float,
+                            records: OutcomeColumns, *, valid: bool, error: str,
+                            grid_keys: Sequence[str], stamp: Any, frame_id: str
+                            ) -> dict[str, Any]:
+    """:func:`outcomes_fields` of records held as columns, read column by column (the same
+    fields: the float columns as they are, a missing time as ``has_*`` false and 0)."""
+    floats, texts = records.floats, records.texts
+    warning, brake = floats['warning_time_s'], floats['brake_time_s']
+    has_warning, has_brake = ~np.isnan(warning), ~np.isnan(brake)
+    return {
+        'header': _header(stamp, frame_id), 'case_id': case_id, 'scenario': scenario,
+        'weight': float(weight), 'valid': bool(valid), 'error': error,
+        'fov_deg': floats['fov_deg'], 'trigger_ttc_s': floats['trigger_ttc_s'],
+        'reaction_s': floats['reaction_s'],
+        'outcome': texts['outcome'].items(), 'reason': texts['reason'].items(),
+        'has_warning_time': has_warning, 'warning_time': np.where(has_warning, warning, 0.0),
+        'has_brake_time': has_brake, 'brake_time': np.where(has_brake, brake, 0.0),
+        'original_impact_speed': floats['original_impact_speed_mps'],
+        'impact_speed': floats['impact_speed_mps'],
+        'speed_reduction': floats['speed_reduction_mps'],
+        'probability': floats['probability'],
+        # a record's brake_source is 'driver' wherever it has a brake time and no other
+        'brake_source': texts['brake_source'].items(),
+        'reaction_model': [str(m) for m in texts['reaction_model'].items()],
+        'grid_keys': list(grid_keys),
+        'grid_values': (_flat_rows(grid_keys, texts['grid_values'].items(), len(records))
+                        if grid_keys else []),
+    }
+
+
 
 
 def _extra_columns(msg: Any, n: int) -> list[dict[str, Any]]:

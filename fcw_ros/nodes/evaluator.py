@@ -42,13 +42,15 @@ from pathlib import Path
 import time
 from typing import Any
 
+import numpy as np
 from rclpy.task import Future
 
 from fcw_msgs.msg import BrakeCommands, Detections, Outcomes, Scenario, Warnings
 from fcw_ros.core.case import Case
+from fcw_ros.core.columns import Coded, join_records, OutcomeColumns
 from fcw_ros.core.driver import BrakeCommand
 from fcw_ros.core.errors import CaseError, FcwError, FormatError, OutputError, ParameterError
-from fcw_ros.core.evaluate import make_record, OutcomeRecord
+from fcw_ros.core.evaluate import OutcomeRecord
 from fcw_ros.core.fcw import Warning
 from fcw_ros.core.models import PAPER, value_text
 from fcw_ros.core.models.pipeline import bin_rows, Bins, CaseWork
@@ -181,6 +183,10 @@ def evaluate_commands(case: Case, commands: Sequence[BrakeCommand], *,
     return [outcome for outcome in outcomes if outcome is not None]
 
 
+#: The fields of a record, in order (the columns of :meth:`EvaluatorNode.evaluate`).
+_RECORD_FIELDS = tuple(f.name for f in dataclasses.fields(OutcomeRecord))
+
+
 def _column(msg: Any, name: str, n: int, default: Any, kind: Callable[[Any], Any]) -> list[Any]:
     """A SPEC-models column of a ``BrakeCommands`` message, its default where it is empty."""
     values = list(getattr(msg, name, ()))
@@ -221,8 +227,8 @@ class CaseResult:
 
     __slots__ = ('case_id', 'index', 'count', 'records', 'error')
 
-    def __init__(self, case_id: str, index: int, count: int, records: list[OutcomeRecord],
-                 error: str = ''):
+    def __init__(self, case_id: str, index: int, count: int,
+                 records: Sequence[OutcomeRecord], error: str = ''):
         self.case_id = case_id
         self.index = index
         self.count = count
@@ -375,8 +381,10 @@ class EvaluatorNode(ValidatedNode):
 
     @staticmethod
     def evaluate(case: Case, warnings_msg: Warnings, commands_msg: BrakeCommands, *,
-                 decoded: DecodedScenario | None = None) -> list[OutcomeRecord]:
-        """The records of one case from its warnings and brake commands (message order).
+                 decoded: DecodedScenario | None = None) -> OutcomeColumns:
+        """The records of one case from its warnings and brake commands (message order), as
+        columns (:class:`~fcw_ros.core.columns.OutcomeColumns`: a sequence of records, which
+        the tables and the Outcomes message are written from column by column).
 
         :param case: the case
         :param warnings_msg: its ``Warnings`` (for the warning times)
@@ -417,15 +425,23 @@ class EvaluatorNode(ValidatedNode):
         rows: list[tuple[str, ...]] = (grid_rows(commands_msg, n)
                                        if list(getattr(commands_msg, 'grid_keys', ())) else
                                        [()] * n)
-        records: list[OutcomeRecord] = []
+        # one tuple of the record's fields per row (OutcomeRecord's order), columns at the end
+        rows_out: list[tuple[Any, ...]] = []
+        case_id, scenario, weight = case.case_id, case.scenario, case.weight
         i = 0
         while i < n:
             fov, trigger, command = commands[i]
             if i in outcomes:
-                # SPEC-models M3: who braked, as driver_model decided ('': the driver)
-                records.append(make_record(case, fov, found[i], command, outcomes[i],
-                                           brake_source='aeb' if sources[i] == 'aeb' else '',
-                                           grid_values=rows[i]))
+                # SPEC-models M3: who braked, as driver_model decided (the driver where it
+                # is not the AEB and there is a brake time, as OutcomeRecord has it)
+                outcome, warning, brake = outcomes[i], found[i], command.brake_time_s
+                rows_out.append((
+                    case_id, scenario, weight, fov, warning.trigger_ttc_s, command.reaction_s,
+                    outcome.outcome, outcome.reason, warning.warning_time_s, brake,
+                    outcome.original_impact_speed_mps, outcome.impact_speed_mps,
+                    outcome.speed_reduction_mps, 1.0,
+                    'aeb' if sources[i] == 'aeb' else '' if brake is None else 'driver',
+                    rows[i], 'fixed'))
                 i += 1
                 continue
             end = i + 1   # the bins of one combination: consecutive, same entry and model
@@ -433,14 +449,15 @@ class EvaluatorNode(ValidatedNode):
                 while end < n and (commands[end][:2], rows[end], models[end]) == (
                         (fov, trigger), rows[i], models[i]):
                     end += 1
-            records.extend(_binned_records(case, fov, trigger, found[i], models[i],
-                                           commands_msg, range(i, end), commands, jerks,
-                                           a0s, sources, rows[i], decoded))
+            rows_out += [tuple(vars(record).values()) for record in _binned_records(
+                case, fov, trigger, found[i], models[i], commands_msg, range(i, end), commands,
+                jerks, a0s, sources, rows[i], decoded)]
             i = end
-        return records
+        return OutcomeColumns.from_lists(dict(zip(
+            _RECORD_FIELDS, zip(*rows_out, strict=True) if rows_out else [()] * len(
+                _RECORD_FIELDS), strict=True)))
 
-    def in_grid_order(self, records: list[OutcomeRecord], commands_msg: Any
-                      ) -> list[OutcomeRecord]:
+    def in_grid_order(self, records: OutcomeColumns, commands_msg: Any) -> OutcomeColumns:
         """The records with their grid values (SPEC-models --grid axes) in the order of the
         ``grid`` parameter, sorted as the core orders them: the model axes outermost (first
         axis outermost), then FOV, trigger and reaction as the nodes produced them.
@@ -452,27 +469,29 @@ class EvaluatorNode(ValidatedNode):
         keys = [str(k) for k in getattr(commands_msg, 'grid_keys', ())]
         if not keys:
             return records
-        rows = [record.grid_values for record in records]   # set by evaluate
         axes = self.p['grid']
         self.grid_keys = tuple(name for name, _ in axes) if axes else tuple(keys)
         if not axes:
-            return [dataclasses.replace(r, grid_values=row)
-                    for r, row in zip(records, rows, strict=True)]
+            return records
         names = [name for name, _ in axes]
         if sorted(names) != sorted(keys):
             raise CaseError(str(commands_msg.case_id), 'grid_keys',
                             f'{keys} are not the grid axes {names} of this evaluator')
         at = [keys.index(name) for name in names]
         texts = [[value_text(v) for v in values] for _, values in axes]
-        placed = []
-        for record, row in zip(records, rows, strict=True):
-            ordered = tuple(row[i] for i in at)
+        column = records.texts['grid_values']   # set by evaluate, in the messages' key order
+        ordered = [tuple(row[i] for i in at) for row in column.values]
+        rank = []
+        for row in ordered:
             index = 0
-            for axis, text in zip(texts, ordered, strict=True):
+            for axis, text in zip(texts, row, strict=True):
                 index = index * len(axis) + axis.index(text)
-            placed.append((index, dataclasses.replace(record, grid_values=ordered)))
-        placed.sort(key=lambda pair: pair[0])   # stable: FOV, trigger, reaction kept
-        return [record for _, record in placed]
+            rank.append(index)
+        # stable: FOV, trigger, reaction kept within a point of the axes
+        order = np.argsort(np.asarray(rank, dtype=np.int64)[column.codes], kind='stable')
+        placed = OutcomeColumns(records.floats, {**records.texts, 'grid_values': Coded(
+            tuple(ordered), column.codes)})
+        return placed.take(order)
 
     # ------------------------------------------------------------------ outputs
 
@@ -563,15 +582,15 @@ class EvaluatorNode(ValidatedNode):
         """Cases of which some part has arrived but not all."""
         return len(self._pending)
 
-    def records(self) -> list[OutcomeRecord]:
+    def records(self) -> Sequence[OutcomeRecord]:
         """The records of every case seen, in the order the cases finished (a case seen
-        twice: its last result only)."""
-        return [record for result in self.results for record in result.records]
+        twice: its last result only), as columns."""
+        return join_records(*(result.records for result in self.results))
 
-    def _all_records(self, results: Sequence[CaseResult]) -> list[OutcomeRecord]:
+    def _all_records(self, results: Sequence[CaseResult]) -> Sequence[OutcomeRecord]:
         """The preloaded records (of cases not evaluated again), then those of ``results``."""
         preloaded = [r for r in self._preloaded if r.case_id not in self._by_id]
-        return [*preloaded, *(record for result in results for record in result.records)]
+        return join_records(preloaded, *(result.records for result in results))
 
     def _write_tables(self, *, final: bool = False) -> None:
         """Bring outcomes_csv up to date and write summary_csv (when a run is complete and
@@ -597,10 +616,12 @@ class EvaluatorNode(ValidatedNode):
         if p['summary_csv']:
             records = self._all_records(self.results)
             types: dict[str, str] = {}
-            for record in records:   # in the order of outcomes_csv
-                if record.case_id not in types:
-                    types[record.case_id] = self.vru_types.get(
-                        record.case_id, self._preloaded_types.get(record.case_id, 'cyclist'))
+            case_ids = (records.case_ids() if isinstance(records, OutcomeColumns)
+                        else [record.case_id for record in records])
+            for case_id in case_ids:   # in the order of outcomes_csv
+                if case_id not in types:
+                    types[case_id] = self.vru_types.get(
+                        case_id, self._preloaded_types.get(case_id, 'cyclist'))
             write_summary_tables(p['summary_csv'], summarize_with_benefit(
                 records, BenefitOptions(), vru_types=types), types)
 

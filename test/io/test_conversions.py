@@ -210,3 +210,31 @@ def test_tables_with_ragged_columns_are_refused() -> None:
     cmsg.reason = cmsg.reason[:-2]
     with pytest.raises(CaseError, match=r'commands\.reason'):
         conv.brake_commands_from_msg(cmsg)
+
+
+def test_outcomes_of_columns_are_those_of_records_byte_for_byte() -> None:
+    """The evaluator hands its records as columns (core.columns.OutcomeColumns): the
+    Outcomes message encoded from them is the one encoded from the same records one by one,
+    also with grid values, AEB brakes and reaction bins (SPEC-models)."""
+    from fcw_ros.core.columns import OutcomeColumns
+
+    grid = SMALL_GRID.with_keys(axes=(('system', ('fcw', 'fcw+aeb')),
+                                      ('driver.reaction', ('fixed', 'lognormal:0.92,0.28'))))
+    seen = set()
+    for case in small_cases():
+        for g in (SMALL_GRID, grid):
+            records = evaluate_case(case, g)
+            keys = g.axis_keys
+            columns = OutcomeColumns.from_records(records)
+            assert isinstance(columns, OutcomeColumns) and not isinstance(records,
+                                                                          OutcomeColumns)
+            by_rows = conv.encode_outcomes(case.case_id, case.scenario, case.weight, records,
+                                           grid_keys=keys, stamp=(3, 4))
+            by_columns = conv.encode_outcomes(case.case_id, case.scenario, case.weight,
+                                              columns, grid_keys=keys, stamp=(3, 4))
+            assert by_columns == by_rows
+            assert conv.outcomes_from_msg(conv.decode_outcomes(by_columns)) == records
+            seen.update((r.brake_source, r.reaction_model, r.brake_time_s is None)
+                        for r in records)
+    assert {('aeb', 'fixed', False), ('driver', 'fixed', False), ('', 'fixed', True)} <= seen
+    assert any(model != 'fixed' for _, model, _ in seen)
