@@ -164,8 +164,8 @@ def build_parser() -> argparse.ArgumentParser:
                         help='graph engine: rclpy executor (default: %(default)s)')
     parser.add_argument('--external', metavar='STAGE[,STAGE]', default='',
                         help='stream engine: do not start our node for these stages (sensor, '
-                             'fcw, driver_model); wait for whatever node answers on their '
-                             'topics (docs/stream.md)')
+                             'fcw, driver_model, evaluator); wait for whatever node answers on '
+                             'their topics (docs/stream.md)')
     parser.add_argument('--realtime', type=float, default=None, metavar='FACTOR',
                         help='stream engine: publish the steps on a wall-clock timer at '
                              'FACTOR x real time without waiting for the answers (the '

@@ -47,7 +47,8 @@ def test_every_topic_with_its_type() -> None:
                                                                     cell)]
         if len(topics) == 1 and len(types) == 1:
             documented[topics[0]] = types[0]
-    engine = {**tp.STREAM_TOPICS, tp.MARKERS: 'visualization_msgs/msg/MarkerArray'}
+    engine = {**tp.STREAM_TOPICS, **tp.PROCESS_TOPICS,
+              tp.MARKERS: 'visualization_msgs/msg/MarkerArray'}
     for topic, msg_type in engine.items():
         if topic in documented:
             assert documented[topic] == msg_type, topic

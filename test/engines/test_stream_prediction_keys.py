@@ -78,19 +78,6 @@ def test_brake_threat_grid_with_friction_equals_core(tmp_path: Path) -> None:
     assert len(outcomes.splitlines()) == 1 + 12 * 2 * 3 * 2
 
 
-def test_fcw_stage_process_refuses_the_brake_threat_trigger() -> None:
-    """As a process of its own the fcw stage has neither the case's mu nor the arc length
-    to the contact (not on the stream topics): one error naming the key, before it runs."""
-    import subprocess
-    import sys
-
-    done = subprocess.run([sys.executable, '-m', 'fcw_ros.nodes.stream.node', 'fcw',
-                           '--ros-args', '-p', 'system:=aeb', '-p', 'aeb.trigger:=btn:0.5'],
-                          capture_output=True, text=True, timeout=60, check=False)
-    assert done.returncode == 2, done.stderr
-    assert 'aeb.trigger' in done.stderr and 'btn:0.5' in done.stderr, done.stderr
-
-
 @pytest.mark.slow
 @pytest.mark.parametrize('ttc', ['ctrv', 'estimated'])
 def test_paper_population_sample_with_predicted_ttc(ttc: str, tmp_path: Path) -> None:

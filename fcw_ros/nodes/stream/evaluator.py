@@ -23,7 +23,9 @@ and ``no_threat_predicted`` (the sensor's ``seen`` before 0).
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
+import math
 from typing import Any
 
 import numpy as np
@@ -43,9 +45,18 @@ from fcw_ros.core.models.stages import AEB_TRIGGER, SYSTEM, TTC
 from fcw_ros.core.outcome import AVOIDED, MITIGATED, NO_EFFECT, NO_SPEED_REDUCTION
 from fcw_ros.nodes.stream import topics as tp
 from fcw_ros.nodes.stream.player import step_time, VehicleModel
-from fcw_ros.nodes.stream.stages import Report, StepJoin
+from fcw_ros.nodes.stream.stages import Report, StageSettings, StepJoin
 
-__all__ = ['RunResult', 'StreamEvaluator']
+__all__ = ['EvaluatorProcess', 'RemoteEvaluator', 'RunResult', 'StreamEvaluator']
+
+
+def _answer_types() -> dict[str, Any]:
+    from nav_msgs.msg import Odometry  # noqa: PLC0415
+
+    from fcw_msgs.msg import BrakeRequest, FcwState, StreamDetections, StreamObjects  # noqa: PLC0415
+
+    return {tp.EGO: Odometry, tp.OBJECTS: StreamObjects, tp.DETECTIONS: StreamDetections,
+            tp.FCW_STATE: FcwState, tp.BRAKE_REQUEST: BrakeRequest}
 
 _HALF = 0.5 * DT
 
@@ -83,15 +94,13 @@ class StreamEvaluator:
     :param report: where answers twice or of another case are reported
     """
 
-    def __init__(self, port: Any, stages: tuple[str, ...], report: Report):
-        from nav_msgs.msg import Odometry  # noqa: PLC0415
-
-        from fcw_msgs.msg import BrakeRequest, FcwState, StreamDetections, StreamObjects  # noqa: PLC0415
-
-        types = {tp.EGO: Odometry, tp.OBJECTS: StreamObjects, tp.DETECTIONS: StreamDetections,
-                 tp.FCW_STATE: FcwState, tp.BRAKE_REQUEST: BrakeRequest}
+    def __init__(self, port: Any, stages: tuple[str, ...], report: Report,
+                 answered: Callable[[int], None] | None = None):
+        types = _answer_types()
         topics = (tp.EGO, tp.OBJECTS, *(tp.ANSWER_TOPICS[s] for s in stages))
-        self.join = StepJoin('evaluator', topics, self._step, report)
+        self._answered = answered
+        self.join = StepJoin('evaluator', topics,
+                             self._step if answered is None else self._step_answered, report)
         for topic in topics:
             port.subscribe(topic, types[topic], self.join.on(topic), tp.step_qos())
         self.stages = stages
@@ -154,6 +163,11 @@ class StreamEvaluator:
 
     def _time(self, k: int) -> float:
         return round(step_time(self.case, k), TIME_DECIMALS)
+
+    def _step_answered(self, stamp: int, parts: dict[str, Any]) -> None:
+        self._step(stamp, parts)
+        assert self._answered is not None
+        self._answered(stamp)
 
     def _step(self, stamp: int, parts: dict[str, Any]) -> None:
         if self.result is not None:
@@ -248,3 +262,182 @@ class StreamEvaluator:
             reason = NOT_DETECTED
         self.result = RunResult(NO_EFFECT, reason, warning, brake, source, self.v_orig, 0.0,
                                 k + 1)
+
+
+class EvaluatorProcess:
+    """Our evaluator as a process of its own (``stream_node evaluator``): each run's case
+    from :data:`~.tp.SCENARIO`, the run's settings from the process's parameters (one grid
+    point with a fixed reaction, like the stage processes), and one ``fcw_msgs/Outcomes``
+    on :data:`~.tp.OUTCOME` per evaluated step: no rows while the run goes on, the run's
+    row at the step that ends it (``fov_deg``, ``trigger_ttc_s``, ``reaction_s`` = the
+    settings it ran with, ``probability`` 1, ``reaction_model`` ``fixed``).
+
+    :param port: its port on a :class:`~.transport.RosBus`
+    :param settings: the grid point and model keys it evaluates with
+    :param report: where answers twice or of another case are reported
+    """
+
+    def __init__(self, port: Any, settings: StageSettings, report: Report):
+        from fcw_msgs.msg import Outcomes, Scenario  # noqa: PLC0415
+
+        self._outcomes = Outcomes
+        self.settings = settings
+        self.report = report
+        self.evaluator = StreamEvaluator(port, tp.STAGES, report, answered=self._answer)
+        self.publish = port.publisher(tp.OUTCOME, Outcomes, tp.step_qos())
+        port.subscribe_raw(tp.SCENARIO, Scenario, self._on_scenario, tp.latched_qos())
+        self._row_sent = True
+        self.runs = 0
+
+    def _on_scenario(self, raw: bytes) -> None:
+        from fcw_ros.core.errors import CaseError  # noqa: PLC0415
+        from fcw_ros.io.messages import decode_scenario, scenario_to_case  # noqa: PLC0415
+
+        msg = decode_scenario(raw)
+        try:
+            case = scenario_to_case(msg, source=tp.SCENARIO)
+        except CaseError as exc:
+            self.report(f'evaluator: {exc}')
+            return
+        self.evaluator.begin(CaseWork(case), self.settings.config, tp.ns_of(msg.header.stamp),
+                             reaction_s=self.settings.reaction_s)
+        self._row_sent = False
+        self.runs += 1
+
+    def _answer(self, stamp: int) -> None:
+        evaluator = self.evaluator
+        case = evaluator.case
+        out = self._outcomes()
+        tp.set_stamp(out.header.stamp, stamp)
+        out.header.frame_id = 'map'
+        out.case_id = case.case_id
+        out.scenario = case.scenario
+        out.weight = float(case.weight)
+        out.valid = True
+        result = evaluator.result
+        if result is not None and not self._row_sent:
+            self._row_sent = True
+            settings = self.settings
+            out.fov_deg = [float(settings.fov_deg)]
+            out.trigger_ttc_s = [float(settings.trigger_ttc_s)]
+            out.reaction_s = [float(settings.reaction_s)]
+            out.outcome = [result.outcome]
+            out.reason = [result.reason]
+            out.has_warning_time = [result.warning_time_s is not None]
+            out.warning_time = [result.warning_time_s or 0.0]
+            out.has_brake_time = [result.brake_time_s is not None]
+            out.brake_time = [result.brake_time_s or 0.0]
+            out.original_impact_speed = [evaluator.v_orig]
+            out.impact_speed = [float(result.impact_speed_mps)]
+            out.speed_reduction = [float(result.speed_reduction_mps)]
+            out.probability = [1.0]
+            out.brake_source = [result.source]
+            out.reaction_model = ['fixed']
+        self.publish(out)
+
+
+class RemoteEvaluator:
+    """The sweep's side of an evaluator in another process (``--external evaluator``): what
+    the lockstep loop asks of :class:`StreamEvaluator`, from the evaluator's
+    ``fcw_msgs/Outcomes`` answers on :data:`~.tp.OUTCOME` (joined by stamp like a stage's,
+    answers twice or of another case reported and dropped).
+
+    A step counts as taken once the evaluator has answered it and the player has the
+    step's brake request (it applies the request before the next step); the row that ends
+    a run is its :class:`RunResult`. A row for another grid point than the run's (the
+    process started with other parameters) is reported and not taken: the run stalls.
+
+    :param port: its port on the sweep's :class:`~.transport.RosBus`
+    :param player: the sweep's player (its vehicle and the brake requests it has heard)
+    :param report: where what does not fit is reported
+    """
+
+    def __init__(self, port: Any, player: Any, report: Report):
+        from fcw_msgs.msg import Outcomes  # noqa: PLC0415
+
+        types = _answer_types()
+        self.player = player
+        self.report = report
+        self.join = StepJoin('sweep', (tp.OUTCOME,), self._step, report)
+        port.subscribe(tp.OUTCOME, Outcomes, self.join.on(tp.OUTCOME), tp.step_qos())
+        self._seen: dict[str, int] = {}
+        self._last: dict[str, Any] = {}
+        for topic in tp.ANSWER_TOPICS.values():
+            port.subscribe(topic, types[topic], self._seen_on(topic), tp.step_qos())
+        self.base_ns = 0
+        self._taken = -1
+        self.result: RunResult | None = None
+        self.reaction_s = 0.0
+        self.settings: StageSettings | None = None
+
+    def _seen_on(self, topic: str) -> Callable[[Any], None]:
+        def seen(msg: Any) -> None:
+            stamp = tp.ns_of(msg.header.stamp)
+            if stamp >= self._seen.get(topic, -1):
+                self._seen[topic] = stamp
+                self._last[topic] = msg
+        return seen
+
+    def begin(self, work: CaseWork, config: ModelConfig, base_ns: int, *, reaction_s: float,
+              settings: StageSettings | None = None) -> None:
+        """A new run (the evaluator process begins it from the run's ``scenario``)."""
+        self.case = work.case
+        self.base_ns = base_ns
+        self.reaction_s = float(reaction_s)
+        self.settings = settings
+        self._taken = -1
+        self.result = None
+        self._last = {}
+        self.join.begin(work.case.case_id, base_ns)
+
+    @property
+    def done_step(self) -> int:
+        """The last step the evaluator has answered and whose brake request the player has."""
+        heard = (self.player.heard_ns - self.base_ns) // tp.STEP_NS
+        return min(self._taken, heard)
+
+    @property
+    def finished(self) -> bool:
+        return self.result is not None
+
+    @property
+    def vehicle(self) -> Any:
+        return self.player.vehicle
+
+    @property
+    def last_parts(self) -> dict[str, Any]:
+        return self._last
+
+    def has_answer(self, stamp: int, topic: str) -> bool:
+        """Whether ``topic`` (a stage's answer topic or :data:`~.tp.OUTCOME`) has come for
+        the step ``stamp``."""
+        if topic == tp.OUTCOME:
+            return self.join.has(stamp, topic)
+        return self._seen.get(topic, -1) >= stamp
+
+    def force(self, stamp: int) -> None:
+        raise NotImplementedError('--realtime with --external evaluator')
+
+    def _step(self, stamp: int, parts: dict[str, Any]) -> None:
+        msg = parts[tp.OUTCOME]
+        k = (stamp - self.base_ns) // tp.STEP_NS
+        if len(msg.outcome):
+            settings = self.settings
+            point = (float(msg.fov_deg[0]), float(msg.trigger_ttc_s[0]),
+                     float(msg.reaction_s[0]))
+            if settings is not None and not all(math.isclose(a, b) for a, b in zip(point, (
+                    settings.fov_deg, settings.trigger_ttc_s, settings.reaction_s),
+                    strict=True)):
+                self.report(f'evaluator: its row for case {self.case.case_id!r} is for FOV '
+                            f'{point[0]:g}, trigger {point[1]:g}, reaction {point[2]:g}; the run '
+                            f'is FOV {settings.fov_deg:g}, trigger {settings.trigger_ttc_s:g}, '
+                            f'reaction {settings.reaction_s:g} (start stream_node evaluator '
+                            "with the run's grid point): not taken")
+                return
+            self.result = RunResult(
+                str(msg.outcome[0]), str(msg.reason[0]),
+                float(msg.warning_time[0]) if msg.has_warning_time[0] else None,
+                float(msg.brake_time[0]) if msg.has_brake_time[0] else None,
+                str(msg.brake_source[0]), float(msg.impact_speed[0]),
+                float(msg.speed_reduction[0]), k + 1)
+        self._taken = k

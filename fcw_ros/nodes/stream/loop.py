@@ -45,7 +45,7 @@ from fcw_ros.core.models.pipeline import (
 from fcw_ros.core.models.stages import DRIVER
 from fcw_ros.core.params import ParamGrid
 from fcw_ros.nodes.stream import topics as tp
-from fcw_ros.nodes.stream.evaluator import RunResult, StreamEvaluator
+from fcw_ros.nodes.stream.evaluator import RemoteEvaluator, RunResult, StreamEvaluator
 from fcw_ros.nodes.stream.options import StreamOptions
 from fcw_ros.nodes.stream.player import step_time, StreamPlayer
 from fcw_ros.nodes.stream.stages import (
@@ -64,7 +64,8 @@ STAGE_CLASSES = {'sensor': SensorStage, 'fcw': FcwStage, 'driver_model': DriverS
 
 
 def check_external(text: str | Sequence[str]) -> tuple[str, ...]:
-    """The stages of ``--external STAGE[,STAGE]`` (``sensor``, ``fcw``, ``driver_model``).
+    """The stages of ``--external STAGE[,STAGE]`` (``sensor``, ``fcw``, ``driver_model``,
+    ``evaluator``).
 
     :raises ParameterError: an unknown stage
     """
@@ -74,9 +75,9 @@ def check_external(text: str | Sequence[str]) -> tuple[str, ...]:
         if not item:
             continue
         name = 'driver_model' if item == 'driver' else item
-        if name not in tp.STAGES:
+        if name not in tp.EXTERNAL:
             raise ParameterError('external', f'unknown stage {item!r} (allowed: '
-                                 f'{", ".join(tp.STAGES)})')
+                                 f'{", ".join(tp.EXTERNAL)})')
         if name not in out:
             out.append(name)
     return tuple(out)
@@ -250,9 +251,17 @@ class _System:
                                  'dds)')
         self.stages = {name: STAGE_CLASSES[name](self.bus.port(name), report)
                        for name in tp.STAGES if name not in options.external}
-        self.player = StreamPlayer(self.bus.port('player'), report)
+        self.player = StreamPlayer(self.bus.port('player'), report,
+                                   scenarios=transport == 'dds')
         self.player.realtime = options.realtime is not None
-        self.evaluator = StreamEvaluator(self.bus.port('evaluator'), tp.STAGES, report)
+        self.evaluator: StreamEvaluator | RemoteEvaluator
+        if tp.EVALUATOR in options.external:
+            if transport != 'dds' or options.realtime is not None:
+                raise ParameterError('external', 'an external evaluator needs lockstep over DDS'
+                                     ' (no --realtime, --transport auto or dds)')
+            self.evaluator = RemoteEvaluator(self.bus.port('evaluator'), self.player, report)
+        else:
+            self.evaluator = StreamEvaluator(self.bus.port('evaluator'), tp.STAGES, report)
         self.nodes = _Nodes(self.bus, self.stages, self.player, self.evaluator)
 
     def wait_matched(self) -> bool:
@@ -266,9 +275,13 @@ class _System:
         for topic, _ in bus.subscriptions:
             wanted[topic] = wanted.get(topic, 0) + 1
 
+        answers = [*tp.ANSWER_TOPICS.values()]
+        if tp.EVALUATOR in self.options.external:
+            answers.append(tp.OUTCOME)
+
         def matched() -> bool:
-            for stage in tp.STAGES:
-                if node.count_publishers(tp.ANSWER_TOPICS[stage]) < 1:
+            for topic in answers:
+                if node.count_publishers(topic) < 1:
                     return False
             for topic, pub in bus.publishers:
                 if pub.get_subscription_count() < wanted.get(topic, 0):
@@ -286,7 +299,7 @@ class _System:
             return []
         node = self.bus.node('player')
         return [stage for stage in self.options.external
-                if node.count_publishers(tp.ANSWER_TOPICS[stage]) < 1]
+                if node.count_publishers(tp.ANSWER_TOPICS.get(stage, tp.OUTCOME)) < 1]
 
     def close(self) -> int:
         self.bus.close()
@@ -459,7 +472,7 @@ class _Nodes:
     bus: Bus
     stages: dict[str, Any]
     player: StreamPlayer
-    evaluator: StreamEvaluator
+    evaluator: StreamEvaluator | RemoteEvaluator
 
 
 MAX_AFTER_IMPACT_S = 60.0
@@ -474,7 +487,11 @@ def _begin(system: _System, nodes: _Nodes, work: CaseWork, settings: StageSettin
     for stage in nodes.stages.values():
         stage.configure(settings)
         stage.prepare(work)
-    nodes.evaluator.begin(work, settings.config, base_ns, reaction_s=reaction_s)
+    if isinstance(nodes.evaluator, RemoteEvaluator):
+        nodes.evaluator.begin(work, settings.config, base_ns, reaction_s=reaction_s,
+                              settings=settings)
+    else:
+        nodes.evaluator.begin(work, settings.config, base_ns, reaction_s=reaction_s)
     nodes.player.begin(work, settings.config, base_ns)
     if system.recorder is not None:
         system.recorder.begin(work.case, base_ns)

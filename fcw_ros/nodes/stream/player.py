@@ -185,9 +185,11 @@ class StreamPlayer:
 
     :param port: its transport port
     :param report: where a brake request of another case or run is reported
+    :param scenarios: also publish each run's case on :data:`~.tp.SCENARIO` (DDS: for our
+        evaluator and fcw stage as processes of their own)
     """
 
-    def __init__(self, port: Any, report: Any):
+    def __init__(self, port: Any, report: Any, *, scenarios: bool = False):
         from geometry_msgs.msg import PolygonStamped  # noqa: PLC0415
         from nav_msgs.msg import Odometry  # noqa: PLC0415
         from rosgraph_msgs.msg import Clock  # noqa: PLC0415
@@ -203,6 +205,12 @@ class StreamPlayer:
         self.pub_occluders = port.publisher(tp.OCCLUDERS, StreamOccluders, tp.latched_qos())
         self.pub_footprint = port.publisher(tp.EGO_FOOTPRINT, PolygonStamped, tp.latched_qos())
         port.subscribe(tp.BRAKE_REQUEST, BrakeRequest, self._on_request, tp.step_qos())
+        self.pub_scenario = None
+        if scenarios:
+            from fcw_msgs.msg import Scenario  # noqa: PLC0415
+
+            self.pub_scenario = port.publisher(tp.SCENARIO, Scenario, tp.latched_qos())
+        self.heard_ns = -1
         self.case: Case | None = None
         self.vehicle: VehicleModel | None = None
         self.base_ns = 0
@@ -241,6 +249,11 @@ class StreamPlayer:
             point = Point32()
             point.x, point.y = px, py
             footprint.polygon.points.append(point)
+        if self.pub_scenario is not None:
+            from fcw_ros.io.messages import encode_scenario  # noqa: PLC0415
+
+            self.pub_scenario(encode_scenario(case, stamp=divmod(base_ns, 1_000_000_000)))
+        self.heard_ns = -1
         self.pub_occluders(occ)
         self.pub_footprint(footprint)
         return self.vehicle
@@ -319,9 +332,10 @@ class StreamPlayer:
     def _on_request(self, msg: Any) -> None:
         if self.case is None or self.vehicle is None or msg.case_id != self.case.case_id:
             return
+        stamp = tp.ns_of(msg.header.stamp)
+        self.heard_ns = max(self.heard_ns, stamp)
         if not msg.decel_mps2 > 0.0:
             return
-        stamp = tp.ns_of(msg.header.stamp)
         k = (stamp - self.base_ns) // tp.STEP_NS
         if stamp < self.base_ns or (stamp - self.base_ns) % tp.STEP_NS or k > self.published:
             return

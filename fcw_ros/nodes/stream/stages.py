@@ -234,11 +234,56 @@ class _Stage:
         """What of the next run's case a stage of ours is given besides the topics (after
         :meth:`configure`; in-process use): nothing, except for the fcw stage."""
 
+    def use_scenarios(self, port: Any) -> None:
+        """As a process of its own: take each run's case from :data:`~.tp.SCENARIO` and
+        :meth:`prepare` the run with it before its first step (the run begins once both its
+        occluders and its case have come, in either order)."""
+        from fcw_msgs.msg import Scenario  # noqa: PLC0415
+
+        self._scenarios = True
+        self._case: Any = None
+        self._occluders_waiting: Any = None
+        port.subscribe_raw(tp.SCENARIO, Scenario, self._on_scenario, tp.latched_qos())
+
+    _scenarios = False
+
+    def _on_scenario(self, raw: bytes) -> None:
+        from fcw_ros.core.errors import CaseError  # noqa: PLC0415
+        from fcw_ros.io.messages import decode_scenario, scenario_to_case  # noqa: PLC0415
+
+        msg = decode_scenario(raw)
+        try:
+            case = scenario_to_case(msg, source=tp.SCENARIO)
+        except CaseError as exc:
+            self.report(f'{self.name}: {exc}')
+            return
+        self._case = (case, tp.ns_of(msg.header.stamp))
+        self._start()
+
     def _on_occluders(self, msg: Any) -> None:
         stamp = tp.ns_of(msg.header.stamp)
         if msg.case_id == self.case_id and stamp == self.join.base_ns:
             self.report(f'{self.name}: the occluders of case {msg.case_id!r} twice')
             return
+        if self._scenarios:
+            self._occluders_waiting = msg
+            self._start()
+            return
+        self._begin_run(msg, stamp)
+
+    def _start(self) -> None:
+        """Begin the run whose occluders and case have both come."""
+        msg, found = self._occluders_waiting, self._case
+        if msg is None or found is None:
+            return
+        case, stamp = found
+        if case.case_id != msg.case_id or stamp != tp.ns_of(msg.header.stamp):
+            return
+        self._occluders_waiting = None
+        self.prepare(CaseWork(case))
+        self._begin_run(msg, stamp)
+
+    def _begin_run(self, msg: Any, stamp: int) -> None:
         self.case_id = msg.case_id
         self.occluders = msg
         self.begin(msg)

@@ -16,9 +16,10 @@ from typing import Any
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 
 __all__ = ['ANSWER_TOPICS', 'BRAKE_REQUEST', 'CLOCK', 'DETECTIONS', 'EGO', 'EGO_FOOTPRINT',
-           'FCW_STATE', 'GROUND_TRUTH_TTC', 'MARKERS', 'OBJECTS', 'OCCLUDERS', 'STAGES',
-           'STEP_NS', 'STREAM_QOS_DEPTH', 'STREAM_TOPICS', 'latched_qos', 'ns_of', 'set_stamp',
-           'step_qos', 'yaw_of']
+           'EVALUATOR', 'EXTERNAL', 'FCW_STATE', 'GROUND_TRUTH_TTC', 'MARKERS', 'OBJECTS',
+           'OCCLUDERS', 'OUTCOME', 'PROCESS_TOPICS', 'SCENARIO', 'STAGES', 'STEP_NS',
+           'STREAM_QOS_DEPTH', 'STREAM_TOPICS', 'latched_qos', 'ns_of', 'set_stamp', 'step_qos',
+           'yaw_of']
 
 CLOCK = '/clock'
 EGO = '/fcw/stream/ego'
@@ -30,11 +31,22 @@ DETECTIONS = '/fcw/stream/detections'
 FCW_STATE = '/fcw/stream/fcw_state'
 BRAKE_REQUEST = '/fcw/stream/brake_request'
 MARKERS = '/fcw/stream/markers'
+SCENARIO = '/fcw/stream/scenario'
+"""The run's case (fcw_msgs/Scenario, once per run, transient-local; DDS only): the whole
+reconstruction, knowledge of the future like ``ground_truth_ttc``, for the project's own
+evaluator and fcw stage as processes of their own."""
+OUTCOME = '/fcw/stream/outcome'
+"""The evaluator's answer to every step (fcw_msgs/Outcomes): no rows while the run goes on,
+the run's one row at the step that ends it."""
 
 STAGES = ('sensor', 'fcw', 'driver_model')
 """The stages the player waits for, in pipeline order."""
 ANSWER_TOPICS = {'sensor': DETECTIONS, 'fcw': FCW_STATE, 'driver_model': BRAKE_REQUEST}
 """The topic each stage answers on."""
+EVALUATOR = 'evaluator'
+EXTERNAL = (*STAGES, EVALUATOR)
+"""What ``--external`` can name: the stages and the evaluator (which answers on
+:data:`OUTCOME`)."""
 
 STREAM_TOPICS = {
     CLOCK: 'rosgraph_msgs/msg/Clock',
@@ -48,6 +60,12 @@ STREAM_TOPICS = {
     BRAKE_REQUEST: 'fcw_msgs/msg/BrakeRequest',
 }
 """Every topic of a stream run and its type (what the recording holds)."""
+PROCESS_TOPICS = {
+    SCENARIO: 'fcw_msgs/msg/Scenario',
+    OUTCOME: 'fcw_msgs/msg/Outcomes',
+}
+"""The topics our evaluator and fcw stage use as processes of their own, over DDS only (not
+recorded: the scenario is the case, the outcome rows are the run's tables)."""
 
 STEP_NS = 10_000_000
 """One step, dt = 0.01 s, in nanoseconds."""

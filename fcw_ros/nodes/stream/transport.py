@@ -135,6 +135,12 @@ class _RosPort:
         sub = self._node.create_subscription(msg_type, topic, callback, qos)
         self._bus.subscriptions.append((topic, sub))
 
+    def subscribe_raw(self, topic: str, msg_type: Any, callback: Callable[[bytes], None],
+                      qos: Any) -> None:
+        """Call ``callback(cdr_bytes)`` for every message on ``topic`` (not deserialised)."""
+        sub = self._node.create_subscription(msg_type, topic, callback, qos, raw=True)
+        self._bus.subscriptions.append((topic, sub))
+
 
 class RosBus:
     """Every node an rclpy node in one context and executor; messages over DDS.
