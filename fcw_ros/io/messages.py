@@ -347,13 +347,42 @@ class ScenarioDecoder:
                 decoded = DecodedScenario(msg, None, exc)
         with self._lock:
             self.misses += 1
+        self._keep(key, data, decoded)
+        return decoded
+
+    def remember(self, raw: bytes, case: Case) -> DecodedScenario:
+        """Keep ``raw``, the scenario a publisher of this process serialised itself from the
+        validated ``case`` (:func:`encode_scenario`), as decoded: the nodes of the process that
+        receive these very bytes then get its fields and ``case`` without validating the case
+        again (the sweep's case_player does this; a node in another process decodes and
+        validates every message it receives, so a malformed one is still refused there).
+
+        The case kept is ``case`` with the ``meta`` that :func:`scenario_to_case` gives (the
+        message's ``source``), the rest being what the message carries of it, float for
+        float; the fields are decoded from ``raw``.
+
+        :param raw: the CDR bytes of ``encode_scenario(case, ...)``
+        :param case: the validated case they were serialised from
+        :raises ValueError: when ``raw`` is not the scenario of ``case``
+        """
+        data = bytes(raw)
+        msg = decode_scenario(data)
+        if str(msg.case_id) != case.case_id:
+            raise ValueError(f'the scenario of {str(msg.case_id)!r} is not that of case '
+                             f'{case.case_id!r}')
+        meta = {'source': str(msg.source)} if msg.source else {}
+        decoded = DecodedScenario(msg, dataclasses.replace(case, meta=meta), None)
+        self._keep((len(data), data[:self.KEY_BYTES]), data, decoded)
+        return decoded
+
+    def _keep(self, key: tuple[int, bytes], data: bytes, decoded: DecodedScenario) -> None:
+        with self._lock:
             self._memo.setdefault(key, []).append((data, decoded))
             self._memo.move_to_end(key)
             self._size += 1
             while self._size > self.capacity:
                 _, evicted = self._memo.popitem(last=False)
                 self._size -= len(evicted)
-        return decoded
 
 
 SHARED_SCENARIO_DECODER = ScenarioDecoder()

@@ -42,7 +42,7 @@ from fcw_ros.io.bag import (
     SCENARIO_TOPIC,
     WARNINGS_TOPIC,
 )
-from fcw_ros.io.messages import encode_scenario, peek_case_id
+from fcw_ros.io.messages import encode_scenario, peek_case_id, SHARED_SCENARIO_DECODER
 from fcw_ros.nodes.interface import NodeInterface
 from fcw_ros.nodes.parameters import finite, Param, QOS_DEPTH_PARAM, ValidatedNode
 from fcw_ros.nodes.qos import pipeline_qos
@@ -272,6 +272,9 @@ class CasePlayerNode(ValidatedNode):
         case = self.cases[index]
         raw = encode_scenario(case, index=index, count=len(self.cases), source=self.source,
                               frame_id=self.p['frame_id'], stamp=self.stamp_pair())
+        # the nodes of this process (the sweep's graph) get the case without validating it
+        # again; those of other processes decode and validate the message themselves
+        SHARED_SCENARIO_DECODER.remember(raw, case)
         self._outstanding.add(case.case_id)
         self.published += 1
         self.publisher.publish(raw)

@@ -238,3 +238,37 @@ def test_outcomes_of_columns_are_those_of_records_byte_for_byte() -> None:
                         for r in records)
     assert {('aeb', 'fixed', False), ('driver', 'fixed', False), ('', 'fixed', True)} <= seen
     assert any(model != 'fixed' for _, model, _ in seen)
+
+
+def test_remembered_scenario_is_the_decoded_one_without_validating_again() -> None:
+    """ScenarioDecoder.remember (the sweep's case_player, for the nodes of its process):
+    decoding those very bytes is then a hit that gives the fields and a case equal, field
+    for field, to what decoding and validating them gives; other bytes are decoded as
+    before, and bytes that are not the case's are refused."""
+    import dataclasses
+
+    from fcw_ros.data.population import generate_population
+
+    cases = [with_occluder(occluded_case()), *small_cases(),
+             *generate_population(40, seed=5)]
+    cases.append(dataclasses.replace(cases[-1], mu=0.6, vru_type='pedestrian',
+                                     meta={'kept': 'only here'}))
+    for source in ('', 'unit.jsonl'):
+        decoder = conv.ScenarioDecoder(capacity=len(cases))
+        for index, case in enumerate(cases):
+            raw = conv.encode_scenario(case, index=index, count=len(cases), source=source)
+            kept = decoder.remember(raw, case)
+            found = decoder.decode(bytes(bytearray(raw)))
+            assert found is kept and found.error is None
+            fresh = conv.ScenarioDecoder().decode(raw)   # decoded and validated
+            _same_case(found.case, fresh.case)
+            assert (found.case.meta, found.case.vru_type, found.case.kind, found.case.mu) == (
+                fresh.case.meta, fresh.case.vru_type, fresh.case.kind, fresh.case.mu)
+            assert vars(found.msg).keys() == vars(fresh.msg).keys()
+            assert (found.msg.index, found.msg.count, found.msg.source) == (
+                index, len(cases), source)
+        assert (decoder.hits, decoder.misses) == (len(cases), 0)
+    other = conv.encode_scenario(cases[1])
+    with pytest.raises(ValueError, match='not that of case'):
+        decoder.remember(other, cases[0])
+    assert decoder.decode(serialize_message(_malformed('length'))).error is not None
