@@ -26,7 +26,7 @@ from fcw_ros.core.case import Case
 from fcw_ros.core.driver import BRAKE_SOURCES, REASONS
 from fcw_ros.core.errors import CaseError
 from fcw_ros.core.fcw import Warning
-from fcw_ros.core.models import ModelConfig, PAPER, parse_value
+from fcw_ros.core.models import ModelConfig, parse_value
 from fcw_ros.core.models.pipeline import (
     bin_onsets,
     Bins,
@@ -46,7 +46,7 @@ from fcw_ros.io.messages import (
 )
 from fcw_ros.nodes.interface import NodeInterface
 from fcw_ros.nodes.joining import CaseJoiningNode
-from fcw_ros.nodes.model_keys import axis_points, GRID_PARAM, model_key_params
+from fcw_ros.nodes.model_keys import axis_points, GRID_PARAM, model_config, model_key_params
 from fcw_ros.nodes.parameters import float_list, FRAME_ID_PARAM, Param, QOS_DEPTH_PARAM
 from fcw_ros.nodes.run import run_node
 
@@ -150,7 +150,7 @@ class DriverModelNode(CaseJoiningNode):
                 for _, own in points:
                     point = {**given, **own}
                     # passed check_value / check_decel; capped by the case's friction (M5)
-                    decel = effective_decel(case, PAPER.replace({'brake.decel_mps2': point.get(
+                    decel = effective_decel(case, model_config({'brake.decel_mps2': point.get(
                         'brake.decel_mps2', self.p['brake.decel_mps2'])}))
                     # SPEC-models M5: the ramp's jerk travels to the evaluator (None: ideal)
                     jerk = (point.get('brake.jerk_mps3', self.p['brake.jerk_mps3'])
@@ -240,7 +240,7 @@ class DriverModelNode(CaseJoiningNode):
 
     def _config(self, point: dict[str, Any]) -> ModelConfig:
         """The driver and brake keys of one grid point (the node's values elsewhere)."""
-        return PAPER.replace({name: point.get(name, self.p[name]) for name in DRIVER_KEYS})
+        return model_config({name: point.get(name, self.p[name]) for name in DRIVER_KEYS})
 
     @staticmethod
     def _bins(work: CaseWork, config: ModelConfig, warning: Warning, reason: str,

@@ -23,7 +23,7 @@ from fcw_ros.io.bag import DETECTIONS_TOPIC, SCENARIO_TOPIC, WARNINGS_TOPIC
 from fcw_ros.io.messages import decode_detections, detected_from_msg, encode_warnings
 from fcw_ros.nodes.interface import NodeInterface
 from fcw_ros.nodes.joining import CaseJoiningNode
-from fcw_ros.nodes.model_keys import axis_points, GRID_PARAM, model_key_params
+from fcw_ros.nodes.model_keys import axis_points, GRID_PARAM, model_config, model_key_params
 from fcw_ros.nodes.parameters import float_list, FRAME_ID_PARAM, Param, QOS_DEPTH_PARAM
 from fcw_ros.nodes.run import run_node
 
@@ -129,7 +129,6 @@ class FcwNode(CaseJoiningNode):
         entry). ``reason`` is
         why nobody brakes from a decision: the FCW's, or the AEB's for ``system = aeb``.
         """
-        from fcw_ros.core.models import PAPER  # noqa: PLC0415
         from fcw_ros.core.models.pipeline import (  # noqa: PLC0415
             CaseWork,
             fcw_decisions,
@@ -146,7 +145,7 @@ class FcwNode(CaseJoiningNode):
         for ser, (fov, detected) in zip(msg.series, series, strict=True):
             sensor_row = tuple(str(v) for v in ser.grid_values)
             for texts, point in points:   # one FCW / AEB setting per point of its axes
-                config = PAPER.replace({**{key: p[key] for key in names}, **point,
+                config = model_config({**{key: p[key] for key in names}, **point,
                                         'sensor.latency_s': float(ser.latency_s)})
                 ttc = work.ttc_of(config, ttc_limit(config, triggers))
                 decisions, aeb = fcw_decisions(case, config, detected, triggers, ttc)

@@ -4,13 +4,42 @@
 
 from __future__ import annotations
 
-from collections.abc import Callable, Sequence
-from typing import Any
+from collections.abc import Callable, Mapping, Sequence
+import functools
+from typing import Any, TYPE_CHECKING
 
 from fcw_ros.core.errors import ParameterError
 from fcw_ros.nodes.parameters import Param
 
-__all__ = ['Axes', 'GRID_PARAM', 'axis_points', 'model_key_params', 'parse_grid']
+if TYPE_CHECKING:
+    from fcw_ros.core.models import ModelConfig
+
+__all__ = ['Axes', 'GRID_PARAM', 'axis_points', 'model_config', 'model_key_params',
+           'parse_grid']
+
+
+@functools.lru_cache(maxsize=1024)
+def _paper_with(items: tuple[tuple[str, type, Any], ...]) -> ModelConfig:
+    from fcw_ros.core.models import PAPER  # noqa: PLC0415
+
+    return PAPER.replace({name: value for name, _, value in items})
+
+
+def model_config(values: Mapping[str, Any]) -> ModelConfig:
+    """``PAPER.replace(values)``, built once per distinct ``values`` (a ModelConfig is
+    immutable): the nodes ask for the same setting for every case.
+
+    The values' types are part of the key (``1`` and ``True`` are kept apart); a value
+    that cannot be hashed is not kept.
+
+    :raises ParameterError: unknown key or bad value (never kept)
+    """
+    try:
+        return _paper_with(tuple((name, type(value), value) for name, value in values.items()))
+    except TypeError:   # an unhashable value (a list)
+        from fcw_ros.core.models import PAPER  # noqa: PLC0415
+
+        return PAPER.replace(values)
 
 
 #: Descriptor ranges of the double keys (the default range: 0 to 1000).

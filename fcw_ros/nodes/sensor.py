@@ -17,13 +17,12 @@ from collections.abc import Sequence
 from typing import Any
 
 from fcw_msgs.msg import Detections, Scenario
-from fcw_ros.core.models import PAPER
 from fcw_ros.core.models.pipeline import sensor_detections
 from fcw_ros.core.params import check_fov, PAPER_GRID
 from fcw_ros.io.bag import DETECTIONS_TOPIC, SCENARIO_TOPIC
 from fcw_ros.io.messages import encode_detections, SHARED_SCENARIO_DECODER
 from fcw_ros.nodes.interface import NodeInterface
-from fcw_ros.nodes.model_keys import axis_points, GRID_PARAM, model_key_params
+from fcw_ros.nodes.model_keys import axis_points, GRID_PARAM, model_config, model_key_params
 from fcw_ros.nodes.parameters import (
     float_list,
     FRAME_ID_PARAM,
@@ -102,7 +101,7 @@ class SensorNode(ValidatedNode):
         rows: list[tuple[str, ...]] = []
         for texts, point in points:   # one sensor setting per point of its grid axes
             values = {key: point.get(key, p[key]) for key in SENSOR_KEYS}
-            found = sensor_detections(case, PAPER.replace(values), p['fovs_deg'])
+            found = sensor_detections(case, model_config(values), p['fovs_deg'])
             series += found
             rows += [texts] * len(found)
             for key, name in _COLUMNS.items():
