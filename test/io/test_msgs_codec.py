@@ -376,3 +376,25 @@ def test_the_tables_come_from_the_msg_files_of_the_source_tree() -> None:
     for name in names:
         assert (installed / name).read_text(encoding='utf-8') == \
             (source / name).read_text(encoding='utf-8'), f'{name} changed: run make msgs'
+
+
+
+def test_string_columns_seen_before_read_and_write_as_the_first_time(store: Any) -> None:
+    """A string[] column is kept once written or read (the tables repeat theirs from message
+    to message): a column again, one that begins like it, a longer and a shorter one, each
+    gives the bytes of rosbags and reads back as written (also big-endian); the lists of
+    two messages are not shared."""
+    columns = [['', 'not_detected', ''], ['', 'not_detected', ''], ['', 'not_detected', 'x'],
+               ['', 'not_detected'], ['', 'not_detected', '', ''], ['\u00e9', '', 'a\u00e9'],
+               ['', 'not_detected', '']]
+    decoded = []
+    for reason in columns:
+        n = len(reason)
+        fields = {'case_id': 'C-1', 'fov_deg': [1.0] * n, 'trigger_ttc_s': [2.0] * n,
+                  'issued': [True] * n, 'warning_time': [-1.0] * n, 'delay': [0.0] * n,
+                  'reason': reason, 'system': ['fcw'] * n}
+        _check('fcw_msgs/msg/Warnings', fields, store)   # rosbags' bytes, read back
+        decoded.append(msgs.decode('Warnings', msgs.encode('Warnings', fields)))
+        assert decoded[-1].reason == reason
+    decoded[0].reason.append('changed')   # a message's list is its own
+    assert decoded[1].reason == columns[1] and decoded[-1].reason == columns[-1]

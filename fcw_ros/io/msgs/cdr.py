@@ -181,24 +181,41 @@ _DECODED: dict[bytes, str] = {}
 _CACHED_TEXTS = 4096
 
 
+#: Whole ``string[]`` columns seen before (a table's reasons, outcomes, models repeat from
+#: message to message), each written once: the elements' bytes by column, and by count the
+#: columns last read (tried in turn, most recent first).
+_COLUMNS_ENCODED: dict[tuple[str, ...], bytes] = {}
+_COLUMNS_DECODED: dict[tuple[int, str], list[tuple[bytes, list[str]]]] = {}
+_CACHED_COLUMNS = 4096
+_COLUMN_BYTES = 4096
+_RECENT_COLUMNS = 8
+
+
 def _put_strings(buf: bytearray, values: Any) -> None:
     """The elements of a ``string[]`` (its count is written and aligned already). Each
     element padded to 4 bytes does not depend on where it lands, so it is encoded once; the
-    padding of the last one is not written (the next field may not need it)."""
+    padding of the last one is not written (the next field may not need it). A column seen
+    before is written as it was."""
     if not values:
         return
-    chunks = []
-    for value in values:
-        chunk = _ENCODED.get(value)
-        if chunk is None:
-            data = value.encode('utf-8') + b'\x00'
-            chunk = _U32.pack(len(data)) + data + bytes(-len(data) & 3)
-            if len(_ENCODED) < _CACHED_TEXTS and len(data) < 64:
-                _ENCODED[value] = chunk
-        chunks.append(chunk)
-    last = chunks[-1]
-    chunks[-1] = last[:4 + _U32.unpack_from(last)[0]]
-    buf += b''.join(chunks)
+    key = tuple(values)
+    blob = _COLUMNS_ENCODED.get(key)
+    if blob is None:
+        chunks = []
+        for value in values:
+            chunk = _ENCODED.get(value)
+            if chunk is None:
+                data = value.encode('utf-8') + b'\x00'
+                chunk = _U32.pack(len(data)) + data + bytes(-len(data) & 3)
+                if len(_ENCODED) < _CACHED_TEXTS and len(data) < 64:
+                    _ENCODED[value] = chunk
+            chunks.append(chunk)
+        last = chunks[-1]
+        chunks[-1] = last[:4 + _U32.unpack_from(last)[0]]
+        blob = b''.join(chunks)
+        if len(_COLUMNS_ENCODED) < _CACHED_COLUMNS and len(blob) <= _COLUMN_BYTES:
+            _COLUMNS_ENCODED[key] = blob
+    buf += blob
 
 
 def _put_strings_padded(buf: bytearray, values: Any, pad: bytes) -> None:
@@ -218,6 +235,16 @@ def _bools(data: bytes, start: int, end: int, n: int) -> Any:
 
 
 def _get_strings(data: bytes, pos: int, n: int, u32: struct.Struct) -> tuple[list[str], int]:
+    """The ``n`` elements of a ``string[]`` from ``pos`` (after its count) and the position
+    after them; a column whose bytes are those of one read before is taken as it was."""
+    recent = _COLUMNS_DECODED.get((n, u32.format))
+    if recent is not None:
+        for i, (blob, texts) in enumerate(recent):
+            if data.startswith(blob, pos):
+                if i:
+                    recent.insert(0, recent.pop(i))
+                return list(texts), pos + len(blob)
+    start_all = pos
     out = []
     unpack, known = u32.unpack_from, _DECODED
     for _ in range(n):
@@ -233,6 +260,13 @@ def _get_strings(data: bytes, pos: int, n: int, u32: struct.Struct) -> tuple[lis
             if len(known) < _CACHED_TEXTS and len(text) < 64:
                 known[text] = name
         out.append(name)
+    if n and pos - start_all <= _COLUMN_BYTES:
+        if recent is None:
+            if len(_COLUMNS_DECODED) >= _CACHED_COLUMNS:
+                return out, pos
+            recent = _COLUMNS_DECODED[(n, u32.format)] = []
+        recent.insert(0, (data[start_all:pos], list(out)))
+        del recent[_RECENT_COLUMNS:]
     return out, pos
 
 
