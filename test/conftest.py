@@ -5,7 +5,9 @@
 Each pytest session takes a ROS domain id of its own (held by a file lock for the
 session's lifetime, so two sessions on one machine never share one) and limits
 discovery to this host, before anything imports rclpy. Subprocesses started by the
-tests inherit both variables.
+tests inherit both variables. Under pytest-xdist (``make test`` runs ``-n``) each worker
+is a session of its own: it claims its own domain id rather than the one it inherits
+from the controller, so two workers' nodes never see each other.
 """
 
 from __future__ import annotations
@@ -42,11 +44,48 @@ def _claim_domain_id() -> int:
     raise RuntimeError('no free ROS_DOMAIN_ID in 40..100 for this test session')
 
 
-if 'FCW_ROS_TEST_DOMAIN_ID' not in os.environ:
+if 'FCW_ROS_TEST_DOMAIN_ID' not in os.environ or 'PYTEST_XDIST_WORKER' in os.environ:
     os.environ['FCW_ROS_TEST_DOMAIN_ID'] = str(_claim_domain_id())
 os.environ['ROS_DOMAIN_ID'] = os.environ['FCW_ROS_TEST_DOMAIN_ID']
 os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
 os.environ.setdefault('MPLBACKEND', 'Agg')
+
+
+#: The test files that take longest (each a minute or more of one core in a whole run, from
+#: ``pytest test --durations``), longest first. ``make test`` hands whole files to its xdist
+#: workers in collection order (``--dist loadfile --no-loadscope-reorder``): these go first, so
+#: that no worker starts one of them when the others are nearly done. The order changes no
+#: result; a stale list only costs wall time.
+LONGEST_FIRST = (
+    'engines/test_stream_prediction_keys.py',
+    'platform/test_colcon.py',
+    'report/test_benefit.py',
+    'engines/test_stream_models.py',
+    'report/test_report.py',
+    'io/test_parquet_results.py',
+    'engines/test_stream.py',
+    'engines/test_stream_external.py',
+    'engines/test_dask.py',
+    'data/test_data_crash_population.py',
+)
+
+
+def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item]) -> None:
+    """Under pytest-xdist, the files of :data:`LONGEST_FIRST` first (in that order), the
+    others after them in their usual order."""
+    if not hasattr(config, 'workerinput'):   # not an xdist worker: the usual order
+        return
+    test_dir = Path(__file__).parent
+    rank = {name: number for number, name in enumerate(LONGEST_FIRST)}
+
+    def place(item: pytest.Item) -> int:
+        try:
+            name = item.path.relative_to(test_dir).as_posix()
+        except ValueError:
+            return len(rank)
+        return rank.get(name, len(rank))
+
+    items.sort(key=place)   # stable: each file's tests, and the rest, keep their order
 
 
 def _tmpfs(where: Path, options: str) -> Iterator[Path]:
