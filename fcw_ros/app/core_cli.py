@@ -23,7 +23,7 @@ from fcw_ros.core.case import Case
 from fcw_ros.core.errors import FormatError, ParameterError
 from fcw_ros.core.evaluate import OutcomeRecord
 from fcw_ros.core.params import DEFAULT_RANGE_M, PAPER_GRID, ParamGrid
-from fcw_ros.core.results import completed_case_ids, read_outcomes_csv
+from fcw_ros.core.results import completed_case_ids, not_evaluated_ids, read_outcomes_csv
 from fcw_ros.process.arguments import whole_number
 
 __all__ = ['Classifier', 'add_classify_arguments', 'apply_classifier', 'build_parser',
@@ -55,7 +55,9 @@ def resume_records(path: str | os.PathLike[str], cases: Sequence[Case],
     :param path: the earlier ``outcomes.csv`` (a missing file keeps nothing)
     :param cases: the cases of this run
     :param grid: the grid of this run
-    :returns: the rows of every case that has all combinations of ``grid``, in file order
+    :returns: the rows of every case that has all combinations of ``grid`` and no
+        ``not_evaluated`` row (a stalled case is run again: its rows are dropped), in file
+        order
     :raises FormatError: when the file holds a combination that is not in ``grid``
     """
     path = Path(path)
@@ -90,6 +92,7 @@ def _resume_models(path: Path, cases: Sequence[Case], grid: ParamGrid) -> list[O
         wanted.update((fov, trigger, reaction, setting.values, model) for fov in grid.fovs_deg
                       for trigger in grid.triggers_s for reaction in reactions)
     mass: dict[str, dict[tuple[object, ...], float]] = {}
+    unfinished = set(not_evaluated_ids(old))   # a stalled case is run again
     for r in old:
         key = (r.fov_deg, r.trigger_ttc_s, r.reaction_s if r.reaction_model == 'fixed' else None,
                r.grid_values, r.reaction_model)
@@ -100,7 +103,7 @@ def _resume_models(path: Path, cases: Sequence[Case], grid: ParamGrid) -> list[O
         per_case[key] = per_case.get(key, 0.0) + r.probability
     ids = {case.case_id for case in cases}
     complete = {case_id for case_id, per_case in mass.items() if case_id in ids
-                and set(per_case) == wanted
+                and case_id not in unfinished and set(per_case) == wanted
                 and all(abs(p - 1.0) <= 1e-9 for p in per_case.values())}
     return [r for r in old if r.case_id in complete]
 

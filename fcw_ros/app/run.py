@@ -9,12 +9,15 @@
 1. :meth:`RunOutputs.start`: the directory made, an earlier run's files removed (unless
    resuming), ``errors.txt``, and the near misses' ``conflicts.csv`` / ``nuisance.csv``;
 2. :meth:`RunOutputs.resume`: the finished cases of an interrupted run kept (another
-   grid's outcomes are refused), the cases left to run;
+   grid's outcomes are refused; a case with a ``not_evaluated`` row, stalled, is not
+   finished: its rows are dropped), the cases left to run;
 3. :meth:`RunOutputs.run`: the engine, its records into ``outcomes.csv`` (or the Parquet
    dataset) as they come, through a sink that notes whether they came in case order;
 4. :meth:`RunOutputs.finish`: the outcomes in case order, ``summary.csv`` and
    ``road_users.csv``, ``table1.txt``, and ``run.json`` as a
-   :class:`~fcw_ros.io.run_files.RunRecord`.
+   :class:`~fcw_ros.io.run_files.RunRecord`. The tables count evaluated rows only
+   (:func:`fcw_ros.core.results.evaluated`); run.json's ``counts`` and a line under
+   table1.txt say how many rows were stalled.
 
 The commands only parse, load, print and choose the exit status.
 """
@@ -102,7 +105,7 @@ class RunResult:
     :ivar table: the text of table1.txt
     :ivar n_resumed: cases kept from the earlier run
     :ivar finished: ids of the cases with outcomes (kept and run)
-    :ivar missing: ids of the cases without outcomes, in case order
+    :ivar missing: ids of the cases without outcomes, in case order (the stalled ones too)
     :ivar engine: what the engine returned
     :ivar record: run.json
     """
@@ -123,6 +126,11 @@ class RunResult:
     @property
     def stalled(self) -> bool:
         return self.engine.stalled
+
+    @property
+    def stalled_cases(self) -> list[str]:
+        """The cases with ``not_evaluated`` rows (reason ``stalled``), in run order."""
+        return list(self.engine.stalled_cases)
 
     @property
     def invalid(self) -> dict[str, str]:
@@ -166,7 +174,8 @@ class RunOutputs:
 
     def resume(self) -> Sequence[Case]:
         """With ``resume``: keep the complete cases of the earlier outcomes (outcomes.csv is
-        rewritten with them only: no half case, no cut line).
+        rewritten with them only: no half case, no cut line, no case with a stalled row --
+        those are run again; the kept rows are written back byte for byte).
 
         :returns: the cases left to run, in run order
         :raises FormatError: the earlier outcomes hold a combination of another grid
@@ -270,7 +279,7 @@ class RunOutputs:
         missing = [case_id for case_id in self.order if case_id not in finished]
         record = self._record(result, finished, missing, self._kept_rows + rows_written)
         record.write(self.out_dir / RUN_FILE)
-        table = write_table1(self.out_dir / TABLE_FILE, rows)
+        table = write_table1(self.out_dir / TABLE_FILE, rows, note=_stalled_note(result))
         return RunResult(records, rows, table, self.n_resumed, finished, missing, result,
                          record)
 
@@ -293,6 +302,7 @@ class RunOutputs:
                 'cases': expected, 'resumed': self.n_resumed, 'run': len(self._todo),
                 'finished': len(finished), 'invalid': len(invalid), 'missing': len(missing),
                 'bad_input': len(data.errors), 'records': n_records,
+                'stalled': len(result.stalled_cases), 'stalled_rows': result.stalled_rows,
                 'simulations_expected': (expected - len(invalid)) * len(grid),
                 'messages_recorded': result.messages,
             },
@@ -316,3 +326,11 @@ class RunOutputs:
             **settings.benefit.run_info(),
         )
 
+
+def _stalled_note(result: EngineResult) -> str:
+    """The line under table1.txt when rows were stalled (empty otherwise)."""
+    if not result.stalled_rows:
+        return ''
+    return (f'{result.stalled_rows} row(s) of {len(result.stalled_cases)} case(s) were not '
+            'evaluated (outcome not_evaluated, reason stalled: a stage did not answer in '
+            'time) and are in no rate above; sweep --resume runs those cases again.\n')

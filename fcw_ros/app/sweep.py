@@ -407,11 +407,18 @@ def _outcome(args: argparse.Namespace, data: DataSet, grid: ParamGrid, run: RunR
               f'{args.out} (rerun with --resume to complete)', file=sys.stderr)
         return EXIT_INTERRUPTED
     if run.missing:
-        missing = run.missing
-        print(f'sweep: error: {len(missing)} case(s) without outcomes'
-              + (' (stalled)' if run.stalled else '') + ': '
-              + ', '.join(missing[:10]) + (' ...' if len(missing) > 10 else ''),
-              file=sys.stderr)
+        stalled = run.stalled_cases
+        if stalled:
+            print(f'sweep: error: {len(stalled)} case(s) stalled, written with '
+                  f'{run.engine.stalled_rows} row(s) not_evaluated (reason stalled; in no '
+                  'rate; --resume runs them again): ' + ', '.join(stalled[:10])
+                  + (' ...' if len(stalled) > 10 else ''), file=sys.stderr)
+        missing = [case_id for case_id in run.missing if case_id not in set(stalled)]
+        if missing:
+            print(f'sweep: error: {len(missing)} case(s) without outcomes'
+                  + (' (stalled)' if run.stalled else '') + ': '
+                  + ', '.join(missing[:10]) + (' ...' if len(missing) > 10 else ''),
+                  file=sys.stderr)
         return EXIT_MISSING
     return EXIT_OK
 

@@ -43,7 +43,7 @@ from fcw_ros.core.models.pipeline import (
     Row,
     sensor_series,
 )
-from fcw_ros.core.outcome import CaseKinematics, evaluate_brake, no_effect, Outcome
+from fcw_ros.core.outcome import CaseKinematics, evaluate_brake, no_effect, NOT_EVALUATED, Outcome
 from fcw_ros.core.params import ParamGrid
 from fcw_ros.core.sensor import detect
 
@@ -110,6 +110,31 @@ class OutcomeRecord:
                    row.warning_time_s, row.brake_time_s, v_orig, row.impact_speed_mps,
                    row.speed_reduction_mps, row.probability, row.brake_source, grid_values,
                    reaction_model)
+
+    @classmethod
+    def not_evaluated(cls, case: Case, fov_deg: float, trigger_ttc_s: float,
+                      reaction_s: float | None, reason: str, *,
+                      grid_values: tuple[str, ...] = (), reaction_model: str = 'fixed'
+                      ) -> OutcomeRecord:
+        """The row of a combination that has no outcome (``outcome`` :data:`~fcw_ros.core.
+        outcome.NOT_EVALUATED`, ``reason`` e.g. :data:`~fcw_ros.core.outcome.STALLED`): what
+        is known of the case and the combination, and nothing else -- no warning or brake
+        time, impact speed and speed reduction NaN (empty cells), probability 1 (the whole
+        combination), no brake source.
+
+        :param reaction_s: the fixed reaction; None for a reaction distribution (NaN, an
+            empty cell: the distribution's rows were never made)
+        """
+        return cls(case.case_id, case.scenario, case.weight, float(fov_deg),
+                   float(trigger_ttc_s), math.nan if reaction_s is None else float(reaction_s),
+                   NOT_EVALUATED, reason, None, None, float(case.car.track.speed[-1]),
+                   math.nan, math.nan, 1.0, '', grid_values, reaction_model)
+
+    @property
+    def is_evaluated(self) -> bool:
+        """Whether the row is an outcome (avoided, mitigated or no effect), not a
+        combination that was not evaluated (:meth:`not_evaluated`)."""
+        return self.outcome != NOT_EVALUATED
 
 
 #: The fixed columns of outcomes.csv (SPEC 8, then SPEC-models M8); the ``--grid`` key

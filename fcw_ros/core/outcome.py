@@ -16,14 +16,22 @@ from fcw_ros.core.fcw import TIME_DECIMALS
 from fcw_ros.core.geometry import boxes_intersect, circumradius, CONTACT_TOL_M
 from fcw_ros.core.kinematics import braking_steps, CarPath, CyclistMotion
 
-__all__ = ['AVOIDED', 'MITIGATED', 'NO_EFFECT', 'NO_SPEED_REDUCTION', 'OUTCOMES', 'CaseKinematics',
-           'Outcome', 'evaluate_brake', 'evaluate_brakes', 'no_effect']
+__all__ = ['AVOIDED', 'MITIGATED', 'NO_EFFECT', 'NO_SPEED_REDUCTION', 'NOT_EVALUATED', 'OUTCOMES',
+           'STALLED', 'CaseKinematics', 'Outcome', 'evaluate_brake', 'evaluate_brakes',
+           'no_effect']
 
 AVOIDED = 'avoided'
 MITIGATED = 'mitigated'
 NO_EFFECT = 'no_effect'
 OUTCOMES = (AVOIDED, MITIGATED, NO_EFFECT)
 NO_SPEED_REDUCTION = 'no_speed_reduction'
+NOT_EVALUATED = 'not_evaluated'
+"""The outcome cell of a row that is no outcome: the combination was not evaluated (its
+``reason`` says why, e.g. :data:`STALLED`). Not one of :data:`OUTCOMES`: no rate, mean or
+risk counts such a row (:func:`fcw_ros.core.results.evaluated`)."""
+STALLED = 'stalled'
+"""The reason of a :data:`NOT_EVALUATED` row of the stream engine: a stage did not answer a
+step in time (shared/SPEC-stream.md 3), so the closed loop of the combination never ended."""
 
 
 @dataclass(frozen=True)

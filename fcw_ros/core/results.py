@@ -10,6 +10,13 @@ onset) and a mean over no mitigated case are empty cells.
 :class:`OutcomeWriter` appends rows as they come and flushes after every batch, so a
 sweep stopped by SIGINT keeps every row it has written; ``read_outcomes_csv(...,
 allow_truncated=True)`` then drops a last row cut in the middle, for ``--resume``.
+
+A row whose ``outcome`` is ``not_evaluated`` (:data:`~fcw_ros.core.outcome.NOT_EVALUATED`;
+the stream engine's stalled combinations, ``reason`` ``stalled``) is no outcome: it has the
+case, the combination and ``original_impact_speed_mps``, and empty cells where nothing is
+known (times, impact speed, speed reduction; the reaction of a distribution). Reading and
+writing keep it; :func:`summarize` and every rate, mean and risk leave it out
+(:func:`evaluated`).
 """
 
 from __future__ import annotations
@@ -33,6 +40,7 @@ from fcw_ros.core.errors import CaseError, FormatError
 from fcw_ros.core.evaluate import OUTCOME_COLUMNS, OutcomeRecord
 from fcw_ros.core.files import read_text
 from fcw_ros.core.injury import DEFAULT_CURVES, RiskCurve, row_risks
+from fcw_ros.core.outcome import NOT_EVALUATED
 from fcw_ros.core.outputs import atomic_output, output_error
 
 __all__ = [
@@ -46,8 +54,10 @@ __all__ = [
     'SummaryRow',
     'best_combinations',
     'completed_case_ids',
+    'evaluated',
     'format_outcome_rows',
     'format_table1',
+    'not_evaluated_ids',
     'read_outcomes_csv',
     'read_summary_csv',
     'summarize',
@@ -68,6 +78,8 @@ _SPEC8_OUTCOME_COLUMNS = OUTCOME_COLUMNS[:13]
 _OUTCOME_FLOATS = ('weight', 'fov_deg', 'trigger_ttc_s', 'reaction_s',
                    'original_impact_speed_mps', 'impact_speed_mps', 'speed_reduction_mps')
 _OUTCOME_OPTIONAL = ('warning_time_s', 'brake_time_s')
+#: Cells empty in a not_evaluated row (NaN in the record); a reaction only for a distribution.
+_UNKNOWN_WHEN_NOT_EVALUATED = ('reaction_s', 'impact_speed_mps', 'speed_reduction_mps')
 _SUMMARY_FLOATS = ('fov_deg', 'trigger_ttc_s', 'avoided_rate', 'mitigated_rate',
                    'no_effect_rate')
 _LINE_END = '\n'
@@ -157,6 +169,8 @@ def _outcome_cells(record: OutcomeRecord) -> list[str]:
     # The cells in OUTCOME_COLUMNS order, spelled out: this runs once per row of a sweep.
     # Floats (_OUTCOME_FLOATS, and _OUTCOME_OPTIONAL unless None) as repr, text as str.
     r = record
+    if r.outcome == NOT_EVALUATED:
+        return _not_evaluated_cells(r)
     warning, brake = r.warning_time_s, r.brake_time_s
     return [str(r.case_id), str(r.scenario), repr(float(r.weight)), repr(float(r.fov_deg)),
             repr(float(r.trigger_ttc_s)), repr(float(r.reaction_s)), str(r.outcome),
@@ -164,6 +178,16 @@ def _outcome_cells(record: OutcomeRecord) -> list[str]:
             '' if brake is None else repr(float(brake)),
             repr(float(r.original_impact_speed_mps)), repr(float(r.impact_speed_mps)),
             repr(float(r.speed_reduction_mps)), repr(float(r.probability)), r.brake_source,
+            *r.grid_values]
+
+
+def _not_evaluated_cells(r: OutcomeRecord) -> list[str]:
+    # _outcome_cells of a not_evaluated row: every float through _float_cell (NaN empty)
+    return [str(r.case_id), str(r.scenario), _float_cell(r.weight), _float_cell(r.fov_deg),
+            _float_cell(r.trigger_ttc_s), _float_cell(r.reaction_s), str(r.outcome),
+            str(r.reason), _float_cell(r.warning_time_s), _float_cell(r.brake_time_s),
+            _float_cell(r.original_impact_speed_mps), _float_cell(r.impact_speed_mps),
+            _float_cell(r.speed_reduction_mps), _float_cell(r.probability), r.brake_source,
             *r.grid_values]
 
 
@@ -206,7 +230,10 @@ def format_outcome_rows(columns: OutcomeColumns, n_grid_keys: int) -> str:
     cells: list[list[str]] = []
     for name in OUTCOME_COLUMNS:
         if name in floats:
-            cells.append(_float_texts(floats[name], optional=name in OPTIONAL_COLUMNS))
+            # NaN is an empty cell: a time that does not exist, or what a not_evaluated
+            # row does not know (_UNKNOWN_WHEN_NOT_EVALUATED); no outcome row has NaN else
+            cells.append(_float_texts(floats[name], optional=name in OPTIONAL_COLUMNS
+                                      or name in _UNKNOWN_WHEN_NOT_EVALUATED))
         else:
             cells.append(_coded_texts(texts[name].values, texts[name].codes))
     grid = texts['grid_values']
@@ -291,17 +318,25 @@ def _outcome_from_cells(path: str, line: int, row: list[str], header: Sequence[s
                         reaction_model: str) -> OutcomeRecord:
     cells = dict(zip(header, row, strict=True))
     values: dict[str, Any] = {}
+    outcome = cells['outcome']
+    if outcome not in OUTCOMES and outcome != NOT_EVALUATED:
+        raise FormatError(path, f'unknown outcome {outcome!r} (expected one of '
+                          f'{(*OUTCOMES, NOT_EVALUATED)})', line=line, field='outcome')
+    unknown = _UNKNOWN_WHEN_NOT_EVALUATED if outcome == NOT_EVALUATED else ()
     for column in _SPEC8_OUTCOME_COLUMNS:
         text = cells[column]
-        if column in _OUTCOME_FLOATS:
+        if column in unknown:
+            found = _parse_float(path, line, column, text, optional=True)
+            values[column] = math.nan if found is None else found
+        elif column in _OUTCOME_FLOATS:
             values[column] = _parse_float(path, line, column, text)
         elif column in _OUTCOME_OPTIONAL:
             values[column] = _parse_float(path, line, column, text, optional=True)
         else:
             values[column] = text
-    if values['outcome'] not in OUTCOMES:
-        raise FormatError(path, f'unknown outcome {values["outcome"]!r} (expected one of '
-                          f'{OUTCOMES})', line=line, field='outcome')
+    if outcome == NOT_EVALUATED and not values['reason']:
+        raise FormatError(path, 'a not_evaluated row needs its reason (e.g. stalled)',
+                          line=line, field='reason')
     if not values['case_id']:
         raise FormatError(path, 'empty case id', line=line, field='case_id')
     if 'probability' in cells:
@@ -592,6 +627,9 @@ def summarize(records: Iterable[OutcomeRecord], *,
     model); with a reaction distribution the reaction is not part of it (a case then has
     one row per outcome, reason and brake source, SPEC-models M4).
     Sums are exact-rounded (:func:`math.fsum`), so the result does not depend on record order.
+    Rows ``not_evaluated`` (a stalled combination) are left out: ``n_cases`` and every rate,
+    mean and risk count only evaluated rows, and a combination with no evaluated row has no
+    summary row.
 
     Rows come group by group (``ALL``, then scenarios in the order CN, CF, L, TL, TR,
     OTHER, UNKNOWN, then any other label sorted), and within a group in the order the
@@ -608,12 +646,16 @@ def summarize(records: Iterable[OutcomeRecord], *,
     :raises CaseError: a case appears twice for one combination, or has an unknown outcome
     """
     if isinstance(records, OutcomeColumns):
-        return _summarize_columns(records, curves, tuple(grid_keys))
+        columns = evaluated(records)
+        assert isinstance(columns, OutcomeColumns)   # columns stay columns
+        return _summarize_columns(columns, curves, tuple(grid_keys))
     combos: dict[Group, None] = {}
     cells: dict[tuple[str, Group], list[OutcomeRecord]] = {}
     seen: set[tuple[str, Group, str, str, str]] = set()
     scenarios: list[str] = []
     for record in records:
+        if record.outcome == NOT_EVALUATED:   # no outcome: in no rate (module docstring)
+            continue
         combo = _group_key(record)
         # a fixed reaction has one row per case and combination; a distribution one per
         # outcome, reason and brake source
@@ -799,20 +841,56 @@ def _rates(group: str, combo: Group, members: Sequence[OutcomeRecord],
     )
 
 
+def evaluated(records: Sequence[OutcomeRecord]) -> Sequence[OutcomeRecord]:
+    """The rows that are outcomes: ``records`` without the ``not_evaluated`` ones (the same
+    object when there is none; columns stay columns)."""
+    if isinstance(records, OutcomeColumns):
+        outcome = records.texts['outcome']
+        if NOT_EVALUATED not in outcome.values:
+            return records
+        keep = outcome.codes != outcome.values.index(NOT_EVALUATED)
+        return records.take(np.flatnonzero(keep))
+    if all(r.outcome != NOT_EVALUATED for r in records):
+        return records
+    return [r for r in records if r.outcome != NOT_EVALUATED]
+
+
+def not_evaluated_ids(records: Iterable[OutcomeRecord]) -> dict[str, int]:
+    """case id -> its number of ``not_evaluated`` rows (the cases that have any), in
+    record order."""
+    if isinstance(records, OutcomeColumns):
+        outcome = records.texts['outcome']
+        if NOT_EVALUATED not in outcome.values:
+            return {}
+        rows = np.flatnonzero(outcome.codes == outcome.values.index(NOT_EVALUATED))
+        records = records.take(rows)
+    found: dict[str, int] = {}
+    for record in records:
+        if record.outcome == NOT_EVALUATED:
+            found[record.case_id] = found.get(record.case_id, 0) + 1
+    return found
+
+
 def completed_case_ids(records: Iterable[OutcomeRecord], combinations: Iterable[Combination]
                        ) -> set[str]:
-    """Ids of the cases that have a record for every one of ``combinations`` (for resume).
+    """Ids of the cases that have a record for every one of ``combinations`` and no
+    ``not_evaluated`` row (for resume: a stalled case is run again).
 
     :param records: e.g. ``read_outcomes_csv(path, allow_truncated=True)``
     :param combinations: ``(fov_deg, trigger_ttc_s, reaction_s)`` of the grid
     """
     wanted = {tuple(float(v) for v in c) for c in combinations}
     found: dict[str, set[Combination]] = {}
+    unfinished: set[str] = set()
     for record in records:
+        if record.outcome == NOT_EVALUATED:
+            unfinished.add(record.case_id)
+            continue
         combo = _combination(record)
         if combo in wanted:
             found.setdefault(record.case_id, set()).add(combo)
-    return {case_id for case_id, combos in found.items() if len(combos) == len(wanted)}
+    return {case_id for case_id, combos in found.items()
+            if len(combos) == len(wanted) and case_id not in unfinished}
 
 
 # --------------------------------------------------------------------------- tables

@@ -40,7 +40,8 @@ import numpy.typing as npt
 
 from fcw_ros.core.injury import curves_as_json, DEFAULT_CURVES, load_curves, RiskCurve, row_risks
 from fcw_ros.core.national import avoided_columns, column_names, load_national, NationalCounts
-from fcw_ros.core.results import summarize, SummaryRow
+from fcw_ros.core.outcome import NOT_EVALUATED
+from fcw_ros.core.results import evaluated, summarize, SummaryRow
 from fcw_ros.core.road_users import vru_groups
 
 __all__ = ['ALL', 'RATE_COLUMNS', 'BenefitOptions', 'CiSpec', 'OutcomeMatrix',
@@ -200,7 +201,10 @@ def summarize_with_benefit(records: Sequence[Any], options: BenefitOptions, *,
         end with one group per road-user type present, ``VRU-<type>`` (the ``ALL`` rows of
         that type's cases, in the order cyclist, pedestrian, ptw); cyclists only (or None):
         no such group, the rows of SPEC 8 alone (:func:`fcw_ros.core.road_users.vru_groups`)
+
+    Rows ``not_evaluated`` (stalled) are left out of every group, rate and interval.
     """
+    records = evaluated(records)
     rows = _summary_rows(records, options, models, grid_keys)
     if options.national is not None and rows:
         rows = with_national(rows, records, options.national, curves=options.curves,
@@ -260,7 +264,8 @@ class OutcomeMatrix:
     (indicator of outcome m, or risk m); ``den[i, k]`` = sum of weight x probability;
     ``second[i, k, m]`` the same sum of probability x value^2 (for Monte Carlo errors).
 
-    :param records: outcome rows (``probability`` is read where present, else 1)
+    :param records: outcome rows (``probability`` is read where present, else 1); a
+        ``not_evaluated`` row (stalled) is left out
     :param curves: injury-risk curves
     :param combination: the key of a row's combination (default :func:`record_key`, as
         summary.csv groups rows)
@@ -270,6 +275,8 @@ class OutcomeMatrix:
                  *, combination: Callable[[Any], Hashable] = _paper_combination):
         self.curves = tuple(curves)
         self.rates = rate_names(self.curves)
+        if any(record.outcome == NOT_EVALUATED for record in records):
+            records = [record for record in records if record.outcome != NOT_EVALUATED]
         case_index: dict[str, int] = {}
         combo_index: dict[Hashable, int] = {}
         scenario_of: list[str] = []

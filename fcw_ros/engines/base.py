@@ -64,13 +64,17 @@ class EngineResult:
     :param finished_ids: cases with all their outcomes (valid or answered invalid)
     :param invalid: case id -> reason, for cases the engine answered as invalid
     :param interrupted: ``stop`` ended the run early
-    :param stalled: the engine gave up waiting (graph: nothing came for the stall timeout)
+    :param stalled: the engine gave up waiting (graph: nothing came for the stall timeout;
+        stream: a stage did not answer a step in time)
     :param seconds: wall time of the run
     :param messages: messages recorded in a bag (graph), else 0
     :param bag: the bag written, if any
     :param notes: things the run saw that the user should know (stream: answers twice or of
         another case, stalled cases, real time); printed and kept in errors.txt
     :param steps: simulated steps (stream), else 0
+    :param stalled_cases: stream: the cases given to the sink with ``not_evaluated`` rows
+        (reason ``stalled``), in run order; they are not in ``finished_ids``
+    :param stalled_rows: stream: the number of those rows
     """
 
     records: Sequence[OutcomeRecord]
@@ -83,6 +87,8 @@ class EngineResult:
     bag: str | None = None
     notes: list[str] = field(default_factory=list)
     steps: int = 0
+    stalled_cases: list[str] = field(default_factory=list)
+    stalled_rows: int = 0
 
 
 class Engine(Protocol):

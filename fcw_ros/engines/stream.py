@@ -3,9 +3,11 @@
 """The ``stream`` engine: every case in closed loop on simulated time (shared/SPEC-stream.md).
 
 A thin adapter: the lockstep run is :func:`fcw_ros.nodes.stream.loop.run_cases`. The records
-of each finished case go to the sink as soon as the case is done, in case order; a case a
-stage stalled on has no records (it is reported in :attr:`EngineResult.notes`, counted
-missing, and ``--resume`` runs it again).
+of each case go to the sink as soon as the case is done, in case order. A case a stage
+stalled on has its ``not_evaluated`` rows with reason ``stalled`` (beside the rows of the
+combinations evaluated before the stall): it is reported in :attr:`EngineResult.notes`
+and :attr:`EngineResult.stalled_cases`, is not among the finished cases (so the run ends
+with status 1), and ``--resume`` drops its rows and runs it again.
 """
 
 from __future__ import annotations
@@ -49,6 +51,8 @@ class StreamEngine(StreamOptions):
             notes.insert(0, f'--realtime {self.realtime:g}: steps on a wall-clock timer without '
                          'waiting; the outcomes may depend on the machine load')
         return EngineResult(kept, run.finished, interrupted=run.interrupted,
-                            stalled=bool(run.stalled), seconds=time.perf_counter() - start,
+                            stalled=bool(run.stalled), stalled_cases=list(run.stalled),
+                            stalled_rows=run.stalled_rows,
+                            seconds=time.perf_counter() - start,
                             messages=run.messages, bag=self.bag_path or None, notes=notes,
                             steps=run.steps)

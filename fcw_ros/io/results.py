@@ -31,6 +31,7 @@ from fcw_ros.core.case import Case
 from fcw_ros.core.columns import Coded, FLOAT_COLUMNS, OPTIONAL_COLUMNS, OutcomeColumns
 from fcw_ros.core.errors import FormatError
 from fcw_ros.core.evaluate import OUTCOME_COLUMNS, OutcomeRecord
+from fcw_ros.core.outcome import NOT_EVALUATED
 from fcw_ros.core.params import ParamGrid
 from fcw_ros.core.results import (
     OutcomeWriter,
@@ -391,6 +392,8 @@ def summarize_parquet(path: str | os.PathLike[str],
             new = [row for row in first_rows.tolist()
                    if ids.values[ids.codes[row]] not in seen_cases]
             for record in members.take(np.asarray(new, dtype=np.intp)).records():
+                if record.outcome == NOT_EVALUATED:   # in no group: not its first record
+                    continue
                 seen_cases.add(record.case_id)
                 first_of_group.setdefault(group_of(record), record)
             for row in summary_of(members):
@@ -409,8 +412,9 @@ def resume_parquet(path: str | os.PathLike[str], cases: Sequence[Case],
     """Keep the complete cases of an interrupted Parquet run (as
     :func:`fcw_ros.app.core_cli.resume_records` does for CSV).
 
-    Rows of cases not complete for ``grid`` (or not among ``cases``) are dropped: the
-    dataset is rewritten without them (one table of the kept rows, in their order).
+    Rows of cases not complete for ``grid`` (or not among ``cases``), and of cases with a
+    ``not_evaluated`` (stalled) row, are dropped: the dataset is rewritten without them (one
+    table of the kept rows, in their order).
 
     :returns: the ids of the kept cases and the number of rows kept
     :raises FormatError: the dataset holds a combination that is not in ``grid``
@@ -428,14 +432,18 @@ def resume_parquet(path: str | os.PathLike[str], cases: Sequence[Case],
         raise FormatError(str(path), f'cannot resume: combination FOV {fov:g} / trigger '
                           f'{trigger:g} / DR {reaction:g} is not in the grid of this run '
                           '(remove the dataset or run without --resume)')
-    tables = list(_tables(path, ('case_id', *_COMBO)))
+    tables = list(_tables(path, ('case_id', 'outcome', *_COMBO)))
     complete: set[str] = set()
     if tables:
-        pairs = pa.concat_tables(tables).group_by(['case_id', *_COMBO]).aggregate([])
+        both = pa.concat_tables(tables)
+        unfinished = set(both.filter(pc.equal(both.column('outcome'), NOT_EVALUATED))
+                         .column('case_id').to_pylist())
+        pairs = both.group_by(['case_id', *_COMBO]).aggregate([])
         counts = pairs.group_by('case_id').aggregate([('fov_deg', 'count')])
         complete = {case_id for case_id, n in zip(counts.column('case_id').to_pylist(),
                                                   counts.column('fov_deg_count').to_pylist(),
-                                                  strict=True) if n == len(wanted)}
+                                                  strict=True)
+                    if n == len(wanted) and case_id not in unfinished}
     complete &= {c.case_id for c in cases}
     ids_column = [t.column('case_id') for t in tables]
     del tables

@@ -78,13 +78,17 @@ def write_summary_tables(path: str | os.PathLike[str], rows: Sequence[SummaryRow
     write_road_users_beside(path, vru_types)
 
 
-def write_table1(path: str | os.PathLike[str], rows: Sequence[SummaryRow]) -> str:
+def write_table1(path: str | os.PathLike[str], rows: Sequence[SummaryRow], *,
+                 note: str = '') -> str:
     """``table1.txt``: the Table-1-like text table, groups named (:func:`group_label`);
     empty without rows.
 
+    :param note: text after the table (a blank line between), e.g. that rows were stalled
     :returns: the table's text (the commands print it too)
     """
     table = format_table1(rows, label=group_label) if rows else ''
+    if note:
+        table = f'{table}\n{note}' if table else note
     with atomic_output(path) as handle:
         handle.write(table)
     return table
@@ -108,14 +112,16 @@ class RunRecord:
     :ivar models: ``keys`` (every SPEC-models key -> its value), ``grid`` (the axes),
         ``changed`` (the keys away from the default): ``ParamGrid.describe_keys``
     :ivar counts: cases, resumed, run, finished, invalid, missing, bad_input, records,
-        simulations_expected, messages_recorded
+        stalled (cases with ``not_evaluated`` rows, stream engine), stalled_rows (those
+        rows; in ``records`` too, in no rate), simulations_expected, messages_recorded
     :ivar bad_cases: the rejected cases, one line each
     :ivar n_rejected: their number
     :ivar classified_unknown: ``UNKNOWN`` cases classified from their trajectories
     :ivar invalid_cases: case id -> why the evaluation refused it
     :ivar missing_cases: ids of the cases without outcomes (first 1000)
     :ivar interrupted: the run was stopped (SIGINT, SIGTERM)
-    :ivar stalled: the graph gave up waiting (``--stall-timeout``)
+    :ivar stalled: the graph gave up waiting (``--stall-timeout``), or a stream stage did
+        not answer a step in time (``--step-timeout``)
     :ivar stream: the stream engine's options and steps, or empty
     :ivar bag: the MCAP bag of the run (graph engine), or None
     :ivar timings: seconds of loading, running, writing; cases per second

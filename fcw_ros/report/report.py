@@ -24,7 +24,7 @@ from fcw_ros.core.case import DT
 from fcw_ros.core.errors import FormatError
 from fcw_ros.core.evaluate import OutcomeRecord
 from fcw_ros.core.outputs import atomic_output, check_output_dir, check_output_file
-from fcw_ros.core.results import read_summary_csv, SummaryRow
+from fcw_ros.core.results import evaluated, not_evaluated_ids, read_summary_csv, SummaryRow
 from fcw_ros.core.road_users import read_road_users_csv, road_users_beside, ROAD_USERS_FILE
 from fcw_ros.core.uncertainty import CiSpec, parse_ci
 from fcw_ros.io.results import read_outcomes, RUN_FILE, SUMMARY_FILE
@@ -127,7 +127,8 @@ def build_document(table: SummaryTable, outcomes: Sequence[OutcomeRecord] | None
                    run: RunRecord, figure_paths: dict[str, Path], *,
                    label: str | None, synthetic: bool,
                    euro_ncap: encap.EuroNcapRuns | None = None,
-                   benefit: bf.Benefit | None = None) -> tuple[Document, list[str]]:
+                   benefit: bf.Benefit | None = None,
+                   not_evaluated: dict[str, int] | None = None) -> tuple[Document, list[str]]:
     """The report's content (independent of its Markdown or HTML form).
 
     :param label: the data source label (None if unknown)
@@ -136,6 +137,9 @@ def build_document(table: SummaryTable, outcomes: Sequence[OutcomeRecord] | None
         find them in ``outcomes``
     :param benefit: injury risks and intervals (:func:`fcw_ros.report.benefit.prepare`);
         None for the rates only
+    :param not_evaluated: case id -> its rows of outcomes.csv that are ``not_evaluated``
+        (stalled; left out of ``outcomes`` and of every number): the data source section
+        says so
     """
     if euro_ncap is None and outcomes is not None:
         euro_ncap = encap.euro_ncap_runs(outcomes)
@@ -145,7 +149,8 @@ def build_document(table: SummaryTable, outcomes: Sequence[OutcomeRecord] | None
     # The paper's numbers only beside a run of its profile, and never for the Euro NCAP
     # test geometry (its report shows the protocol's criterion instead).
     report = _Report(table, outcomes, run, figure_paths, label, synthetic, euro_ncap, benefit,
-                     profile, compare=profile and euro_ncap is None)
+                     profile, compare=profile and euro_ncap is None,
+                     not_evaluated=dict(not_evaluated or {}))
     warnings: list[str] = []
     for section in _SECTIONS:
         warnings += section(doc, report)
@@ -166,6 +171,7 @@ class _Report:
     benefit: bf.Benefit | None
     profile: bool
     compare: bool
+    not_evaluated: dict[str, int] = field(default_factory=dict)
 
 
 def _models_section(doc: Document, report: _Report) -> list[str]:
@@ -228,6 +234,13 @@ def _source_section(doc: Document, report: _Report) -> list[str]:
     if run.n_rejected:
         facts.append(f'cases rejected by validation (not in these results): {run.n_rejected}')
         warnings.append(f'{run.n_rejected} case(s) rejected by the sweep')
+    if report.not_evaluated:
+        n_rows, n_cases = sum(report.not_evaluated.values()), len(report.not_evaluated)
+        doc.add(Para(f'INCOMPLETE RUN: {n_rows} row(s) of outcomes.csv, of {n_cases} case(s), '
+                     'are not evaluated (outcome not_evaluated, reason stalled: a stage of '
+                     'the stream engine did not answer in time). They are in no number of '
+                     'this report; sweep --resume runs those cases again.', 'note'))
+        warnings.append(f'{n_rows} not_evaluated (stalled) row(s) left out')
     if run.engine:
         facts.append(f'engine: {run.engine}')
     if run.created:
@@ -881,6 +894,9 @@ def write_report(out_dir: Path | str, *, source: str | None = None,
     if not rows:
         raise FormatError(str(summary_path), 'has no rows')
     outcomes = read_outcomes(out_dir)      # outcomes.csv or outcomes.parquet/
+    not_evaluated = not_evaluated_ids(outcomes) if outcomes is not None else {}
+    if outcomes is not None:               # a stalled row is no outcome: in no figure
+        outcomes = list(evaluated(outcomes))
     run = RunRecord.read(out_dir / RUN_FILE)
     road_users = road_users_beside(summary_path)
     vru_types = read_road_users_csv(road_users) if road_users.exists() else None
@@ -900,7 +916,8 @@ def write_report(out_dir: Path | str, *, source: str | None = None,
                                  synthetic=synthetic,
                                  show_paper=paper_profile(run, benefit) and runs is None)
     doc, warnings = build_document(table, outcomes, run, figure_paths, label=label,
-                                   synthetic=synthetic, euro_ncap=runs, benefit=benefit)
+                                   synthetic=synthetic, euro_ncap=runs, benefit=benefit,
+                                   not_evaluated=not_evaluated)
     _display_size(doc, density, synthetic)
     md_path = out_dir / MD_FILE
     with atomic_output(md_path) as handle:

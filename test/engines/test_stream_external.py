@@ -456,8 +456,9 @@ def test_misbehaving_answers_are_reported(mode: str, said: str, loop_cases: list
 @pytest.mark.slow
 def test_killed_node_then_resume(sample_cases: list[Case], tmp_path: Path) -> None:
     """The external FCW killed in the middle of a run: the sweep ends by itself with status 1,
-    the cases finished before are kept, the others are missing; --resume with the node back
-    completes them, and every row is the rule's."""
+    the cases finished before are kept, the case in play (and any run before the sweep saw
+    the node gone) has its row not_evaluated with reason stalled, the others are missing;
+    --resume with the node back completes them, and every row is the rule's."""
     cases = [cropped(case) for case in sample_cases[:6]]
     cases_file = _write_cases(tmp_path / 'cases.jsonl', cases)
     out = tmp_path / 'out'
@@ -487,8 +488,11 @@ def test_killed_node_then_resume(sample_cases: list[Case], tmp_path: Path) -> No
     assert len(want) == len(cases) + 1
     kept = _outcome_lines(out / 'outcomes.csv')
     assert kept[0] == want[0]
-    assert 2 <= len(kept) - 1 < len(cases)
-    assert set(kept[1:]) <= set(want[1:]), 'every kept row is one of the rule'
+    evaluated = [line for line in kept[1:] if ',not_evaluated,' not in line]
+    stalled = [line for line in kept[1:] if ',not_evaluated,stalled,' in line]
+    assert 2 <= len(evaluated) < len(cases) and stalled
+    assert len(evaluated) + len(stalled) == len(kept) - 1
+    assert set(evaluated) <= set(want[1:]), 'every evaluated row is one of the rule'
     node = start_example(f'warn_ttc_s:={LOOP_WARN_TTC_S}')
     try:
         resumed = subprocess.run(sweep_args(cases_file, out, '--resume'), env=child_env(),

@@ -5,15 +5,19 @@
 The external FCW is the project's own fcw stage on a ROS context of its own (so it talks to
 the sweep over DDS only), spun in a thread; it can be told to stop answering a case, to
 answer every step twice, or to answer with another case's id. A stage that stops answering
-stalls its case (no rows, reported, exit status 1 after the other cases, never a hang);
-answers twice or of another case are reported; ``--resume`` completes a stalled run.
+stalls its case (rows ``not_evaluated`` with reason ``stalled``, reported, exit status 1
+after the other cases, never a hang); answers twice or of another case are reported;
+``--resume`` completes a stalled run. test_stream_stall.py does the same with the external
+node in a process of its own, hung or killed.
 """
 
 from __future__ import annotations
 
 from collections.abc import Iterator
 import contextlib
+import csv
 import json
+import math
 from pathlib import Path
 import threading
 from typing import Any
@@ -104,10 +108,19 @@ def test_a_silent_stage_stalls_its_case_only(cases: list[Any]) -> None:
     silent = cases[1].case_id
     with external_fcw(silent_case=silent):
         result = StreamEngine(external=('fcw',), step_timeout_s=1.0).run(Job(cases, ONE), None)
-    assert result.stalled
+    assert result.stalled and result.stalled_cases == [silent] and result.stalled_rows == 1
     assert result.finished_ids == {cases[0].case_id, cases[2].case_id}
-    expected = [r for r in run_sweep(cases, ONE) if r.case_id != silent]
-    assert result.records == expected
+    core = run_sweep(cases, ONE)
+    assert [r for r in result.records if r.case_id != silent] == \
+        [r for r in core if r.case_id != silent]
+    (row,) = [r for r in result.records if r.case_id == silent]
+    assert [r.case_id for r in result.records] == [c.case_id for c in cases]   # case order
+    assert (row.outcome, row.reason, row.warning_time_s, row.brake_time_s, row.brake_source) \
+        == ('not_evaluated', 'stalled', None, None, '')
+    assert math.isnan(row.impact_speed_mps) and math.isnan(row.speed_reduction_mps)
+    assert (row.fov_deg, row.trigger_ttc_s, row.reaction_s, row.probability) == \
+        (50.0, 2.0, 0.9, 1.0)
+    assert row.original_impact_speed_mps == float(cases[1].car.track.speed[-1])
     assert any('stalled' in note and silent in note and 'fcw' in note for note in result.notes)
 
 
@@ -134,10 +147,23 @@ def test_stalled_sweep_exits_1_and_resume_completes_it(tmp_path: Path, cases: li
     silent = cases[1].case_id
     with external_fcw(silent_case=silent):
         assert sweep.main(args) == 1
-    kept = (out / 'outcomes.csv').read_text()
-    assert silent not in kept and cases[0].case_id in kept
+    with open(out / 'outcomes.csv', newline='') as handle:
+        rows = list(csv.DictReader(handle))
+    assert [r['case_id'] for r in rows] == [c.case_id for c in cases]
+    stalled = rows[1]
+    assert (stalled['outcome'], stalled['reason']) == ('not_evaluated', 'stalled')
+    assert [stalled[c] for c in ('warning_time_s', 'brake_time_s', 'impact_speed_mps',
+                                 'speed_reduction_mps', 'brake_source')] == [''] * 5
     assert 'stalled' in (out / 'errors.txt').read_text()
-    assert json.loads((out / 'run.json').read_text())['stalled'] is True
+    run = json.loads((out / 'run.json').read_text())
+    assert run['stalled'] is True and run['missing_cases'] == [silent]
+    assert (run['counts']['stalled'], run['counts']['stalled_rows']) == (1, 1)
+    # the summary counts the two evaluated cases only: the core's of those two
+    others = tmp_path / 'others.jsonl'
+    write_cases(others, [cases[0], cases[2]])
+    assert sweep.main(['--cases', str(others), '--out', str(tmp_path / 'core2'), '--quiet',
+                       '--engine', 'core', *ONE_ARGS]) == 0
+    assert (out / 'summary.csv').read_bytes() == (tmp_path / 'core2' / 'summary.csv').read_bytes()
     with external_fcw():
         assert sweep.main([*args, '--resume']) == 0
     core = tmp_path / 'core'
@@ -156,4 +182,7 @@ def test_a_stage_that_goes_away_ends_the_run(cases: list[Any]) -> None:
     finally:
         closer.join()
     assert result.stalled and not result.finished_ids
+    assert result.stalled_cases == [cases[0].case_id]   # then the run ended: no more rows
+    assert {r.case_id for r in result.records} == {cases[0].case_id}
+    assert all(r.outcome == 'not_evaluated' for r in result.records)
     assert any('no longer' in note for note in result.notes)

@@ -388,3 +388,33 @@ def test_bad_run_json_names_the_field(tmp_path: Path) -> None:
     with pytest.raises(FormatError, match='JSON object'):
         RunRecord.read(path)
     assert RunRecord.read(tmp_path / 'missing.json').source is None
+
+
+def test_stalled_rows_are_in_no_number_of_the_report(sweep_dir: Path) -> None:
+    """A stream run's not_evaluated rows (reason stalled): the report reads them, leaves
+    them out of every table and figure (its check of summary.csv against outcomes.csv
+    agrees with a summary of the evaluated rows), and says how many there were."""
+    import dataclasses
+
+    from fcw_ros.core.results import read_outcomes_csv, write_outcomes_csv
+    from fcw_ros.core.uncertainty import BenefitOptions, summarize_with_benefit
+    from fcw_ros.io.run_files import write_summary_tables
+
+    records = read_outcomes_csv(sweep_dir / 'outcomes.csv')
+    victim = records[0].case_id
+    rows = [dataclasses.replace(r, outcome='not_evaluated', reason='stalled',
+                                warning_time_s=None, brake_time_s=None,
+                                impact_speed_mps=float('nan'),
+                                speed_reduction_mps=float('nan'), brake_source='')
+            if r.case_id == victim and r.fov_deg == 70.0 else r for r in records]
+    n_stalled = sum(r.outcome == 'not_evaluated' for r in rows)
+    assert n_stalled
+    write_outcomes_csv(sweep_dir / 'outcomes.csv', rows)
+    evaluated = [r for r in rows if r.outcome != 'not_evaluated']
+    write_summary_tables(sweep_dir / 'summary.csv',
+                         summarize_with_benefit(evaluated, BenefitOptions()), {})
+    files = write_report(sweep_dir, dpi=DPI, html=False, ci=None)
+    assert files.warnings == [f'{n_stalled} not_evaluated (stalled) row(s) left out']
+    md = (sweep_dir / 'report.md').read_text(encoding='utf-8')
+    assert f'INCOMPLETE RUN: {n_stalled} row(s) of outcomes.csv, of 1 case(s)' in md
+    assert 'summary.csv agrees with the rates recomputed from outcomes.csv' in md

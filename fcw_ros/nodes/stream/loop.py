@@ -9,7 +9,11 @@ of the core's generator), merged into rows by
 :func:`fcw_ros.core.models.pipeline.merge_bins` exactly as the core merges its bins. The
 player publishes step k + 1 only when the evaluator has every waited-for stage's answer of
 step k; a stage that does not answer within ``step_timeout_s`` of wall time stalls the
-case: its rows are not written, it is reported, and the run goes on with the next case.
+case (SPEC-stream 3): the combinations evaluated before keep their rows, the stalled one
+and every later one of the case get a row ``not_evaluated`` with reason ``stalled``
+(:meth:`~fcw_ros.core.evaluate.OutcomeRecord.not_evaluated`; the case is not run on), it is
+reported, and the run goes on with the next case -- unless the stage has left the topics,
+then the remaining cases are not run (missing, for ``--resume``).
 
 Transport (:mod:`.transport`): ``direct`` when every stage is ours and nothing runs in
 real time (``auto``), else DDS.
@@ -43,6 +47,7 @@ from fcw_ros.core.models.pipeline import (
     Row,
 )
 from fcw_ros.core.models.stages import DRIVER
+from fcw_ros.core.outcome import STALLED
 from fcw_ros.core.params import ParamGrid
 from fcw_ros.nodes.stream import topics as tp
 from fcw_ros.nodes.stream.evaluator import RemoteEvaluator, RunResult, StreamEvaluator
@@ -89,6 +94,7 @@ class StreamRun:
 
     finished: set[str] = field(default_factory=set)
     stalled: list[str] = field(default_factory=list)
+    stalled_rows: int = 0
     notes: list[str] = field(default_factory=list)
     steps: int = 0
     runs: int = 0
@@ -319,7 +325,7 @@ def _looming_bins(work: CaseWork, config: ModelConfig, fov: float, trigger: floa
     (the warning does not depend on the driver, who brakes after it), and that run; None
     when it stalled."""
     probe = run_group(work, config, fov, trigger, [_PROBE_STEPS * DT])
-    if probe is None:
+    if probe[0] is None:
         return None
     warned = probe[0].warning_time_s
     bins = reaction_bins(work, config, None if warned is None else Decision(warned, ''))
@@ -356,8 +362,10 @@ def run_cases(cases: Sequence[Case], grid: ParamGrid, *, options: StreamOptions,
                 outcome.interrupted = True
                 break
             records, next_base, stalled = _run_case(system, case, grid, next_base, outcome)
+            deliver(case, records)
             if stalled:
                 outcome.stalled.append(case.case_id)
+                outcome.stalled_rows += sum(not r.is_evaluated for r in records)
                 gone = system.gone()
                 if gone:
                     outcome.notes.append(f'stage(s) {", ".join(gone)} no longer on the '
@@ -366,7 +374,6 @@ def run_cases(cases: Sequence[Case], grid: ParamGrid, *, options: StreamOptions,
                         progress(done + 1)
                     break
             else:
-                deliver(case, records)
                 outcome.finished.add(case.case_id)
             if progress is not None:
                 progress(done + 1)
@@ -376,33 +383,73 @@ def run_cases(cases: Sequence[Case], grid: ParamGrid, *, options: StreamOptions,
 
 
 GroupRunner = Callable[[CaseWork, ModelConfig, float, float, Sequence[float]],
-                      'list[RunResult] | None']
+                      'list[RunResult | None]']
 """Runs one (setting, FOV, trigger) at each reaction: ``(work, config, fov, trigger,
-reactions) -> results`` (None: a run stalled)."""
+reactions) -> results``, one per reaction, None for a run that stalled and for every run
+after it (not made)."""
+
+
+@dataclass(frozen=True)
+class _Records:
+    """The records of one model setting of a case."""
+
+    case: Case
+    v_orig: float
+    grid_values: tuple[str, ...]
+    reaction_model: str
+
+    def record(self, fov: float, trigger: float, row: Row) -> OutcomeRecord:
+        """The record of an evaluated row."""
+        return OutcomeRecord.of(self.case, fov, trigger, row,
+                                original_impact_speed_mps=self.v_orig,
+                                grid_values=self.grid_values, reaction_model=self.reaction_model)
+
+    def stalled(self, fov: float, trigger: float, reaction: float | None) -> OutcomeRecord:
+        """The ``not_evaluated`` row (reason ``stalled``) of a combination; ``reaction``
+        None for a distribution."""
+        return OutcomeRecord.not_evaluated(self.case, fov, trigger, reaction, STALLED,
+                                           grid_values=self.grid_values,
+                                           reaction_model=self.reaction_model)
 
 
 def case_records(case: Case, grid: ParamGrid, run_group: GroupRunner
-                 ) -> list[OutcomeRecord] | None:
+                 ) -> tuple[list[OutcomeRecord], bool]:
     """The outcome records of one case over the grid, each combination's runs made by
-    ``run_group``, in the core's order (model settings, then FOV, trigger, reaction); None
-    when a run stalled."""
+    ``run_group``, in the core's order (model settings, then FOV, trigger, reaction), and
+    whether a run stalled.
+
+    From the first run that stalls on, nothing more is run: that run's combination and
+    every later one of the case get their ``not_evaluated`` row (reason ``stalled``): one
+    per reaction of a fixed reaction (the reactions whose runs ended keep their rows), one
+    per combination of a reaction distribution (its rows merge every bin's run).
+    """
     work = CaseWork(case)
     v_orig = float(case.car.track.speed[-1])
     records: list[OutcomeRecord] = []
     paper = grid.paper_method()
+    stalled = False
     for setting in grid.settings():
         config = setting.config
         model = config.reaction_model
         looming = DRIVER.model(config.driver_model) is not None
         bins = None if looming else reaction_bins(work, config, None)
+        fixed = bins is None and not looming
+        make = _Records(case, v_orig, () if paper else setting.values,
+                        'fixed' if paper else model)
+        record, not_run = make.record, make.stalled
         for fov in grid.fovs_deg:
             for trigger in grid.triggers_s:
-                rows: list[Row]
+                if stalled:
+                    records += ([not_run(fov, trigger, float(r)) for r in grid.reactions_s]
+                                if fixed else [not_run(fov, trigger, None)])
+                    continue
                 probe: RunResult | None = None
                 if looming:   # the bins of this combination's warning
                     found = _looming_bins(work, config, float(fov), float(trigger), run_group)
                     if found is None:
-                        return None
+                        stalled = True
+                        records.append(not_run(fov, trigger, None))
+                        continue
                     bins, probe = found
                 if bins is None:
                     reactions = [float(r) for r in grid.reactions_s]
@@ -413,23 +460,25 @@ def case_records(case: Case, grid: ParamGrid, run_group: GroupRunner
                         if probe is None or k != _PROBE_STEPS]
                 results = run_group(work, config, float(fov), float(trigger), todo) \
                     if todo else []
-                if results is None:
-                    return None
                 if probe is not None and len(todo) < len(reactions):
                     results.insert(steps.index(_PROBE_STEPS), probe)
                 if bins is None:
-                    rows = []
                     for reaction, result in zip(reactions, results, strict=True):
-                        rows.extend(_rows(StageSettings(config, float(fov), float(trigger),
-                                                        reaction), [result], None, None))
+                        if result is None:
+                            stalled = True
+                            records.append(not_run(fov, trigger, reaction))
+                            continue
+                        records += [record(fov, trigger, row) for row in _rows(
+                            StageSettings(config, float(fov), float(trigger), reaction),
+                            [result], None, None)]
+                elif any(result is None for result in results):
+                    stalled = True
+                    records.append(not_run(fov, trigger, None))
                 else:
-                    rows = _rows(StageSettings(config, float(fov), float(trigger), 0.0),
-                                 results, bins[0], bins[1])
-                records += [OutcomeRecord.of(
-                    case, fov, trigger, row, original_impact_speed_mps=v_orig,
-                    grid_values=() if paper else setting.values,
-                    reaction_model='fixed' if paper else model) for row in rows]
-    return records
+                    records += [record(fov, trigger, row) for row in _rows(
+                        StageSettings(config, float(fov), float(trigger), 0.0),
+                        [r for r in results if r is not None], bins[0], bins[1])]
+    return records, stalled
 
 
 def _run_case(system: _System, case: Case, grid: ParamGrid, base_ns: int,
@@ -437,13 +486,13 @@ def _run_case(system: _System, case: Case, grid: ParamGrid, base_ns: int,
     base = [base_ns]
 
     def run_group(work: CaseWork, config: ModelConfig, fov: float, trigger: float,
-                  reactions: Sequence[float]) -> list[RunResult] | None:
+                  reactions: Sequence[float]) -> list[RunResult | None]:
         results, base[0] = _run_group(system, work, config, fov, trigger, reactions, base[0],
                                       outcome)
         return results
 
-    records = case_records(case, grid, run_group)
-    return records or [], base[0], records is None
+    records, stalled = case_records(case, grid, run_group)
+    return records, base[0], stalled
 
 
 def _rows(settings: StageSettings, results: Sequence[RunResult],
@@ -510,8 +559,9 @@ def _run_one(system: _System, work: CaseWork, settings: StageSettings, base_ns: 
 
 def _run_group(system: _System, work: CaseWork, config: ModelConfig, fov: float,
                trigger: float, reactions: Sequence[float], base_ns: int, outcome: StreamRun
-               ) -> tuple[list[RunResult] | None, int]:
-    """The runs of one (setting, FOV, trigger) at each reaction; None when one stalled.
+               ) -> tuple[list[RunResult | None], int]:
+    """The runs of one (setting, FOV, trigger) at each reaction: a result per reaction,
+    None for the run that stalled and every run not made after it.
 
     In one process with only our nodes (direct transport, no recording) the runs share
     their steps up to each one's first brake request (SPEC-stream 5): one timeline runs
@@ -525,14 +575,14 @@ def _run_group(system: _System, work: CaseWork, config: ModelConfig, fov: float,
              and system.options.realtime is None and len(reactions) > 1
              and 'driver_model' in system.stages)
     if not share:
-        results = []
+        results: list[RunResult | None] = []
         for reaction in reactions:
             result, base_ns = _run_one(system, work, StageSettings(config, fov, trigger,
                                                                    float(reaction)),
                                        base_ns, outcome)
-            if result is None:
-                return None, base_ns
             results.append(result)
+            if result is None:
+                return results + [None] * (len(reactions) - len(results)), base_ns
         return results, base_ns
     nodes = system.nodes
     main = StageSettings(config, fov, trigger, _NEVER_S)
@@ -571,7 +621,8 @@ def _run_group(system: _System, work: CaseWork, config: ModelConfig, fov: float,
     last_used[0] = max(last_used[0], last)
     base_after = _next_base(nodes.player.stamp_of(last_used[0]))
     if result is None or len(found) + len(pending) != len(reactions):
-        return None, base_after
+        # a fork or the timeline stalled: the reactions forked before keep their results
+        return [found.get(i) for i in range(len(reactions))], base_after
     outcome.runs += len(pending)
     for i in pending:
         found[i] = result

@@ -68,8 +68,8 @@ def replay_records(path: str | os.PathLike[str], cases: Sequence[Case], grid: Pa
 
         def run_group(work: CaseWork, config: ModelConfig, fov: float, trigger: float,
                       reactions: Sequence[float], case: Case = case,
-                      state: dict[str, Any] = state) -> list[RunResult] | None:
-            results = []
+                      state: dict[str, Any] = state) -> list[RunResult | None]:
+            results: list[RunResult | None] = []
             for reaction in reactions:
                 run = state['run']
                 if run is None or run[0] != case.case_id:
@@ -89,8 +89,8 @@ def replay_records(path: str | os.PathLike[str], cases: Sequence[Case], grid: Pa
                 state['run'] = next(runs, None)
             return results
 
-        found = case_records(case, grid, run_group)
-        assert found is not None
+        found, stalled = case_records(case, grid, run_group)
+        assert not stalled   # every run has its end (checked above)
         records.extend(found)
         pending = state['run']
     return records
