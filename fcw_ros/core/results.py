@@ -227,13 +227,19 @@ def format_outcome_rows(columns: OutcomeColumns, n_grid_keys: int) -> str:
     if not len(columns):
         return ''
     floats, texts = columns.floats, columns.texts
+    outcome = texts['outcome']
+    # the not_evaluated rows: every NaN of theirs is an empty cell (_not_evaluated_cells)
+    blank = (np.flatnonzero(outcome.codes == outcome.values.index(NOT_EVALUATED))
+             if NOT_EVALUATED in outcome.values else None)
     cells: list[list[str]] = []
     for name in OUTCOME_COLUMNS:
         if name in floats:
-            # NaN is an empty cell: a time that does not exist, or what a not_evaluated
-            # row does not know (_UNKNOWN_WHEN_NOT_EVALUATED); no outcome row has NaN else
-            cells.append(_float_texts(floats[name], optional=name in OPTIONAL_COLUMNS
-                                      or name in _UNKNOWN_WHEN_NOT_EVALUATED))
+            values = floats[name]
+            column = _float_texts(values, optional=name in OPTIONAL_COLUMNS)
+            if blank is not None:
+                for row in blank[np.isnan(values[blank])].tolist():
+                    column[row] = ''
+            cells.append(column)
         else:
             cells.append(_coded_texts(texts[name].values, texts[name].codes))
     grid = texts['grid_values']
