@@ -234,10 +234,10 @@ def format_outcome_rows(columns: OutcomeColumns, n_grid_keys: int) -> str:
     cells: list[list[str]] = []
     for name in OUTCOME_COLUMNS:
         if name in floats:
-            values = floats[name]
-            column = _float_texts(values, optional=name in OPTIONAL_COLUMNS)
+            numbers = floats[name]
+            column = _float_texts(numbers, optional=name in OPTIONAL_COLUMNS)
             if blank is not None:
-                for row in blank[np.isnan(values[blank])].tolist():
+                for row in blank[np.isnan(numbers[blank])].tolist():
                     column[row] = ''
             cells.append(column)
         else:
