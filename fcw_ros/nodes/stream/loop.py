@@ -126,27 +126,29 @@ class StepView:
 
 
 class _Recorder:
-    """The run's MCAP: every stream message as published or received (rclpy's CDR), stamped
-    with its simulated time, and the viewer markers of each step
-    (:mod:`fcw_ros.report.markers`, built from :class:`StepView` by :func:`step_scene`)."""
+    """The run's MCAP: every stream message as published or received, serialised by the
+    project's CDR codec (:mod:`fcw_ros.io.msgs.cdr`, from the message's fields; the bytes
+    rclpy writes but for the padding, which the codec zeroes), stamped with its simulated
+    time, and the viewer markers of each step (:mod:`fcw_ros.report.markers`, built from
+    :class:`StepView` by :func:`step_scene`)."""
 
     def __init__(self, path: str, markers: bool):
-        from rclpy.serialization import serialize_message  # noqa: PLC0415
-
         from fcw_ros.io.bag import BagRecorder  # noqa: PLC0415
+        from fcw_ros.io.msgs.cdr import codec  # noqa: PLC0415
 
         topics = dict(tp.STREAM_TOPICS)
         if markers:
             topics[tp.MARKERS] = 'visualization_msgs/msg/MarkerArray'
         self.bag = BagRecorder(path, topics, qos_depth=tp.STREAM_QOS_DEPTH)
-        self._serialize = serialize_message
+        self._encode = {topic: codec(name).encode_fields
+                        for topic, name in tp.STREAM_TOPICS.items()}
         self.markers = markers
         self._base_ns = 0
         self._static: list[Any] = []
 
     def tap(self, topic: str, msg: Any) -> None:
         stamp = msg.clock if topic == tp.CLOCK else msg.header.stamp
-        self.bag.write(topic, self._serialize(msg), tp.ns_of(stamp))
+        self.bag.write(topic, self._encode[topic](msg), stamp.sec * 1_000_000_000 + stamp.nanosec)
 
     def begin(self, case: Case, stamp_ns: int) -> None:
         """The once-per-run markers: clear the last case, draw the occluders."""

@@ -37,6 +37,7 @@ from __future__ import annotations
 
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
+import functools
 import math
 from typing import Any
 
@@ -115,6 +116,7 @@ class StepJoin:
                  ready: Callable[[int, dict[str, Any]], None], report: Report):
         self.name = name
         self.topics = tuple(topics)
+        self._n = len(self.topics)
         self._ready = ready
         self._report = report
         self._pending: dict[int, dict[str, Any]] = {}
@@ -143,8 +145,9 @@ class StepJoin:
         return parts
 
     def on(self, topic: str) -> Callable[[Any], None]:
-        """The subscription callback of ``topic``."""
-        return _JoinInput(self, topic)
+        """The subscription callback of ``topic`` (a partial of a bound method, not a
+        closure, so that a copied stage system calls its own copy)."""
+        return functools.partial(self.add, topic)
 
     def add(self, topic: str, msg: Any) -> None:
         """Take one input message (held until its step is complete and its run begun)."""
@@ -166,7 +169,19 @@ class StepJoin:
             self._report(f'{self.name}: a second {topic} for step {stamp}: dropped')
             return
         parts[topic] = msg
-        if len(parts) == len(self.topics) and self.base_ns >= 0:
+        if len(parts) == self._n and self.base_ns >= 0:
+            if len(pending) == 1 and self.base_ns <= stamp <= self.last_ns + RUN_GAP_NS // 2:
+                # the step in play complete, nothing else pending (lockstep): what _flush
+                # does for it, without its search
+                case_id = self.case_id
+                for part in parts.values():
+                    if getattr(part, 'case_id', case_id) != case_id:
+                        break
+                else:
+                    del pending[stamp]
+                    self.last_ns = stamp
+                    self._ready(stamp, parts)
+                    return
             self._flush()
 
     def _flush(self) -> None:
@@ -190,20 +205,6 @@ class StepJoin:
             del self._pending[stamp]
             self.last_ns = stamp
             self._ready(stamp, parts)
-
-
-class _JoinInput:
-    """The callback of one input topic of a :class:`StepJoin` (an object, not a closure, so
-    that a copied stage system calls its own copy)."""
-
-    __slots__ = ('join', 'topic')
-
-    def __init__(self, join: StepJoin, topic: str):
-        self.join = join
-        self.topic = topic
-
-    def __call__(self, msg: Any) -> None:
-        self.join.add(self.topic, msg)
 
 
 class _Stage:
@@ -302,9 +303,16 @@ def _odometry() -> Any:
     return Odometry
 
 
-def _header(msg: Any, stamp: int, case_id: str) -> Any:
-    tp.set_stamp(msg.header.stamp, stamp)
+def _answer(msg: Any) -> Any:
+    """A stage's answer message, made once and refilled at every step: a publisher hands
+    it on (in one process) or serialises it (DDS, the recording) before the next step, as
+    the player's messages (:meth:`~.player.StreamPlayer.publish_step`)."""
     msg.header.frame_id = 'map'
+    return msg
+
+
+def _header(msg: Any, stamp: int, case_id: str) -> Any:
+    msg.header.stamp.sec, msg.header.stamp.nanosec = divmod(stamp, _NS)
     msg.case_id = case_id
     return msg
 
@@ -318,6 +326,7 @@ class SensorStage(_Stage):
     def __init__(self, port: Any, report: Report, settings: StageSettings | None = None):
         super().__init__(port, report, settings)
         self.publish = port.publisher(tp.DETECTIONS, StreamDetections, tp.step_qos())
+        self._out = _answer(StreamDetections())
         self._polygons: list[Any] = []
         self._raw: dict[str, list[bool]] = {}
         self._range: dict[str, float] = {}
@@ -351,8 +360,13 @@ class SensorStage(_Stage):
         cos, sin = math.cos(yaw), math.sin(yaw)
         sx = ego.position.x + mount_x * cos - mount_y * sin
         sy = ego.position.y + mount_x * sin + mount_y * cos
-        out = StreamDetections()
-        for obj in parts[tp.OBJECTS].objects:
+        out = self._out
+        objects = parts[tp.OBJECTS].objects
+        answers = out.detections
+        while len(answers) < len(objects):
+            answers.append(StreamDetection())
+        del answers[len(objects):]
+        for obj, det in zip(objects, answers, strict=True):
             position = obj.pose.position
             lines = sight_lines_from(
                 car_x, car_y, car_yaw, np.array([position.x]), np.array([position.y]),
@@ -365,7 +379,8 @@ class SensorStage(_Stage):
             history.append(raw)
             if len(history) > frames:
                 del history[0]
-            det = StreamDetection(object_id=obj.id, seen=len(history) == frames and all(history))
+            det.object_id = obj.id
+            det.seen = len(history) == frames and all(history)
             # the centre in the sensor frame
             dx, dy = position.x - sx, position.y - sy
             det.x = dx * cos + dy * sin
@@ -375,7 +390,6 @@ class SensorStage(_Stage):
             before = self._range.get(obj.id)
             det.range_rate_mps = 0.0 if before is None else (det.range_m - before) / DT
             self._range[obj.id] = det.range_m
-            out.detections.append(det)
         self.publish(_header(out, stamp, self.case_id))
 
 
@@ -401,6 +415,7 @@ class FcwStage(_Stage):
                  ego_size: Callable[[], tuple[float, float]] | None = None):
         super().__init__(port, report, settings)
         self.publish = port.publisher(tp.FCW_STATE, FcwState, tp.step_qos())
+        self._out = _answer(FcwState())
         self._state = _Decisions()
         self._ego_size = (4.4, 1.8)
         from geometry_msgs.msg import PolygonStamped  # noqa: PLC0415
@@ -543,10 +558,11 @@ class FcwStage(_Stage):
                 else self._threatens((stamp - self.join.base_ns) // tp.STEP_NS, t, seen, ttc,
                                      float(parts[tp.EGO].twist.twist.linear.x))):
             state.aeb_ns = stamp + self._latency_ns + self._aeb_latency_ns
-        out = FcwState(warning=state.warn_ns is not None and stamp >= state.warn_ns,
-                       ttc_s=truth if ttc is None else ttc,
-                       aeb_decel_mps2=(self._decel if state.aeb_ns is not None
-                                       and stamp >= state.aeb_ns else 0.0))
+        out = self._out
+        out.warning = state.warn_ns is not None and stamp >= state.warn_ns
+        out.ttc_s = truth if ttc is None else ttc
+        out.aeb_decel_mps2 = (self._decel if state.aeb_ns is not None
+                              and stamp >= state.aeb_ns else 0.0)
         self.publish(_header(out, stamp, self.case_id))
 
 
@@ -559,6 +575,7 @@ class DriverStage(_Stage):
     def __init__(self, port: Any, report: Report, settings: StageSettings | None = None):
         super().__init__(port, report, settings)
         self.publish = port.publisher(tp.BRAKE_REQUEST, BrakeRequest, tp.step_qos())
+        self._out = _answer(BrakeRequest())
         self._onset_ns: int | None = None
         self.warning_ns: int | None = None
         self._aeb: tuple[int, float] | None = None
@@ -594,7 +611,6 @@ class DriverStage(_Stage):
                 self._request = (self._decel, 'driver')
             elif self._aeb is not None:
                 self._request = (self._aeb[1], 'aeb')
-        out = BrakeRequest()
-        if self._request is not None:
-            out.decel_mps2, out.source = self._request
+        out = self._out
+        out.decel_mps2, out.source = self._request or (0.0, '')
         self.publish(_header(out, stamp, self.case_id))
