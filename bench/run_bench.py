@@ -23,7 +23,12 @@ Figures (``--only`` picks some; the others keep their earlier entry, with its ow
 - ``memory``: ``bench/bench_core.py --population paper --workers 2``: the paper sweep in
   memory (``run_sweep``, no file), the rate the large runs are compared with;
 - ``scale``: ``bench/bench_scale.py --sims 10000000 --engines core dask --workers 2``
-  (about 10 minutes; only when asked: ``--only scale``).
+  (about 10 minutes; only when asked: ``--only scale``);
+- ``stream``: ``bench/bench_stream.py --no-grid --dds 0 --processes 5``: the closed-loop
+  stream (issue 19) in one process on the 50-case sample and on the whole default population
+  at one combination (about 1.2 million steps; the value is its steps/s), and the five nodes
+  as separate processes on 5 sample cases (several minutes; only when asked:
+  ``--only stream``).
 
     python bench/run_bench.py                     # every figure but scale, 3 runs each
     python bench/run_bench.py --only core graph --repeat 5
@@ -49,8 +54,9 @@ from typing import Any
 
 ROOT = Path(__file__).resolve().parents[1]
 RESULTS = ROOT / 'bench' / 'results' / 'latest.json'
-FIGURES = ('core', 'graph', 'core_cli', 'reference', 'bag', 'startup', 'memory', 'scale')
-DEFAULT = tuple(f for f in FIGURES if f != 'scale')
+FIGURES = ('core', 'graph', 'core_cli', 'reference', 'bag', 'startup', 'memory', 'scale',
+           'stream')
+DEFAULT = tuple(f for f in FIGURES if f not in ('scale', 'stream'))
 N_CASES = 2261
 
 
@@ -191,6 +197,14 @@ def measure(wanted: set[str], repeat: int) -> dict[str, Any]:
             load = _load()
             scale = _json_of(argv, tmp, 'scale')
             figures['scale'] = _entry(None, _shown(argv), load, unit='', runs=scale)
+        if 'stream' in wanted:
+            argv = [sys.executable, 'bench/bench_stream.py', '--no-grid', '--dds', '0',
+                    '--processes', '5']
+            load = _load()
+            stream = _json_of(argv, tmp, 'stream')
+            population = stream['default population, one combination']
+            figures['stream'] = _entry(population['steps_per_s'], _shown(argv), load,
+                                       unit='steps/s', parts=stream)
     return figures
 
 
@@ -223,7 +237,7 @@ def _machine() -> dict[str, Any]:
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split('\n\n')[0])
     parser.add_argument('--only', nargs='+', choices=FIGURES, default=list(DEFAULT),
-                        help='figures to measure (default: all but scale)')
+                        help='figures to measure (default: all but scale and stream)')
     parser.add_argument('--repeat', type=int, default=3, help='runs per figure (default 3)')
     parser.add_argument('--results', type=Path, default=RESULTS,
                         help='results file (default: bench/results/latest.json)')

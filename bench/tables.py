@@ -102,6 +102,20 @@ def _summary(figures: dict[str, Any]) -> list[str]:
                  + f', peak RSS {r["peak_tree_rss_mib"]:,.0f} MiB' for r in scale['runs']]
         lines.append(_row('10^7 simulations, Parquet, 2 workers, end to end',
                           '; '.join(parts) or 'see the results file', scale))
+    stream = figures.get('stream')
+    if stream:
+        parts = stream['parts']
+        pop, sample = parts['default population, one combination'], parts[
+            'sample, one combination']
+        procs = parts.get('sample, one combination, five processes')
+        lines.append(_row(
+            '`sweep --engine stream` (closed loop, one process, no bag), the default '
+            'population at one combination',
+            f'{pop["steps_per_s"]:,} steps/s ({pop["steps"]:,} steps in {pop["wall_s"]:.0f} s, '
+            f'{pop["cpu_us_per_step"]:.0f} us CPU per step); the 50-case sample '
+            f'{sample["steps_per_s"]:,} steps/s'
+            + (f'; five separate processes ({procs["cases"]} cases) {procs["steps_per_s"]} '
+               'steps/s' if procs else ''), stream))
     return lines
 
 
@@ -151,6 +165,12 @@ def _targets(figures: dict[str, Any]) -> list[str]:
             f'{zstd["write_calls_s"]:.3f} s in the write calls against '
             f'{none["write_calls_s"]:.3f} s (CPU {zstd["write_cpu_s"]:.2f} / '
             f'{none["write_cpu_s"]:.2f} s)', zstd['write_calls_s'] <= none['write_calls_s'], bag)
+    stream = figures.get('stream')
+    if stream:
+        pop = stream['parts']['default population, one combination']
+        add('stream, one process: >= 1,000 steps/s, one configuration over the population '
+            '<= 20 min (issue 19)', f'{pop["steps_per_s"]:,} steps/s, {pop["wall_s"]:.0f} s',
+            pop['steps_per_s'] >= 1000 and pop['wall_s'] <= 1200, stream)
     scale, memory = figures.get('scale'), figures.get('memory')
     if scale and memory:
         for run in scale['runs']:
