@@ -139,8 +139,12 @@ def build_document(table: SummaryTable, outcomes: Sequence[OutcomeRecord] | None
         None for the rates only
     :param not_evaluated: case id -> its rows of outcomes.csv that are ``not_evaluated``
         (stalled; left out of ``outcomes`` and of every number): the data source section
-        says so
+        says so (default: those of ``outcomes``, which are then left out here)
     """
+    if outcomes is not None:
+        if not_evaluated is None:
+            not_evaluated = not_evaluated_ids(outcomes)
+        outcomes = evaluated(outcomes)
     if euro_ncap is None and outcomes is not None:
         euro_ncap = encap.euro_ncap_runs(outcomes)
     title = 'FCW effectiveness for car-to-cyclist crashes: sweep report'
