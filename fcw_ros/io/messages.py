@@ -73,6 +73,7 @@ __all__ = [
     'outcomes_fields',
     'outcomes_from_msg',
     'peek_case_id',
+    'python_values',
     'scenario_fields',
     'scenario_to_case',
     'warnings_fields',
@@ -104,7 +105,7 @@ def flag_array(field: Any) -> BoolArray:
     return np.asarray(field) != 0
 
 
-def _values(field: Any) -> list[Any]:
+def python_values(field: Any) -> list[Any]:
     """A column of a table message as a list of Python values (one call for numpy arrays
     and ``array.array``)."""
     return field.tolist() if hasattr(field, 'tolist') else list(field)
@@ -579,7 +580,7 @@ def warnings_from_msg(msg: Any) -> list[tuple[float, Warning]]:
     return [(float(fov), Warning(float(trigger), float(t_w) if issued else None,
                                  float(delay) if issued else None))
             for fov, trigger, issued, t_w, delay in zip(
-                *(_values(getattr(msg, name)) for name in _WARNING_COLUMNS), strict=True)]
+                *(python_values(getattr(msg, name)) for name in _WARNING_COLUMNS), strict=True)]
 
 
 # --------------------------------------------------------------------------- brake commands
@@ -687,8 +688,8 @@ def brake_commands_from_msg(msg: Any) -> list[tuple[float, float, BrakeCommand]]
              BrakeCommand(float(reaction), float(onset) if has else None, float(decel),
                           str(reason)))
             for fov, trigger, reaction, has, onset, decel, reason in zip(
-                *(_values(getattr(msg, name)) for name in _BRAKE_COLUMNS if name != 'applies'),
-                strict=True)]
+                *(python_values(getattr(msg, name)) for name in _BRAKE_COLUMNS
+                  if name != 'applies'), strict=True)]
 
 
 # --------------------------------------------------------------------------- outcomes
@@ -792,7 +793,7 @@ def _extra_columns(msg: Any, n: int) -> list[dict[str, Any]]:
     rows: list[dict[str, Any]] = [{} for _ in range(n)]
     for name in wanted:
         convert = float if name == 'probability' else str
-        for row, value in zip(rows, _values(getattr(msg, name)), strict=True):
+        for row, value in zip(rows, python_values(getattr(msg, name)), strict=True):
             row[name] = convert(value)
     if 'grid_values' in _RECORD_FIELDS and len(_field(msg, 'grid_keys')):
         for row, values in zip(rows, grid_rows(msg, n), strict=True):
@@ -815,7 +816,7 @@ def outcomes_from_msg(msg: Any) -> list[OutcomeRecord]:
         brake_time_s=float(t_b) if has_b else None, original_impact_speed_mps=float(v_orig),
         impact_speed_mps=float(v_imp), speed_reduction_mps=float(dv), **extra,
     ) for (fov, trigger, reaction, outcome, reason, has_w, t_w, has_b, t_b, v_orig, v_imp, dv),
-        extra in zip(zip(*(_values(getattr(msg, name)) for name in _OUTCOME_COLUMNS),
+        extra in zip(zip(*(python_values(getattr(msg, name)) for name in _OUTCOME_COLUMNS),
                          strict=True), extras, strict=True)]
 
 

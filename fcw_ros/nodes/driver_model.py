@@ -42,6 +42,7 @@ from fcw_ros.io.messages import (
     decode_warnings,
     encode_brake_command_columns,
     grid_rows,
+    python_values,
     warnings_from_msg,
 )
 from fcw_ros.nodes.interface import NodeInterface
@@ -106,7 +107,8 @@ class DriverModelNode(CaseJoiningNode):
         n = len(warnings)
         reasons = list(msg.reason) if len(msg.reason) == n else [''] * n
         aeb = ([float(t) if brakes else None for brakes, t in zip(
-                    msg.aeb_brakes, msg.aeb_brake_time, strict=True)]
+                    python_values(msg.aeb_brakes), python_values(msg.aeb_brake_time),
+                    strict=True)]
                if len(msg.aeb_brakes) == n and len(msg.aeb_brake_time) == n else [None] * n)
         try:
             rows = grid_rows(msg, n)

@@ -82,6 +82,7 @@ from fcw_ros.io.messages import (
     encode_outcomes,
     grid_rows,
     peek_case_id,
+    python_values,
     SHARED_SCENARIO_DECODER,
     warnings_from_msg,
 )
@@ -189,7 +190,7 @@ _RECORD_FIELDS = tuple(f.name for f in dataclasses.fields(OutcomeRecord))
 
 def _column(msg: Any, name: str, n: int, default: Any, kind: Callable[[Any], Any]) -> list[Any]:
     """A SPEC-models column of a ``BrakeCommands`` message, its default where it is empty."""
-    values = list(getattr(msg, name, ()))
+    values = python_values(getattr(msg, name, ()))
     return [kind(v) for v in values] if len(values) == n else [default] * n
 
 
@@ -406,8 +407,8 @@ class EvaluatorNode(ValidatedNode):
         outcomes = dict(zip(plain, evaluate_commands(
             case, [commands[i][2] for i in plain], decoded=decoded,
             jerks=[jerks[i] for i in plain]), strict=True))
-        has_w = list(getattr(commands_msg, 'has_warning_time', ()))
-        t_ws = list(getattr(commands_msg, 'warning_time', ()))
+        has_w = python_values(getattr(commands_msg, 'has_warning_time', ()))
+        t_ws = python_values(getattr(commands_msg, 'warning_time', ()))
         if len(has_w) == len(commands) == len(t_ws):   # the warning time of each command
             found = [Warning(trigger, float(t_w) if has else None, None)
                      for (_, trigger, _), has, t_w in zip(commands, has_w, t_ws, strict=True)]
