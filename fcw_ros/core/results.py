@@ -26,6 +26,7 @@ import contextlib
 import csv
 from dataclasses import dataclass, replace
 import io
+import itertools
 import math
 import os
 from pathlib import Path
@@ -36,7 +37,7 @@ from numpy.typing import NDArray
 
 from fcw_ros.core.case import SCENARIO_LABELS
 from fcw_ros.core.columns import OPTIONAL_COLUMNS, OutcomeColumns
-from fcw_ros.core.errors import CaseError, FormatError
+from fcw_ros.core.errors import CaseError, FormatError, OutputError
 from fcw_ros.core.evaluate import OUTCOME_COLUMNS, OutcomeRecord
 from fcw_ros.core.files import read_text
 from fcw_ros.core.injury import DEFAULT_CURVES, RiskCurve, row_risks
@@ -512,9 +513,29 @@ class OutcomeWriter:
     def write(self, records: Iterable[OutcomeRecord]) -> int:
         """Write records and flush.
 
+        On a disk error the file is cut back to its last complete row (:meth:`_flushed`);
+        when ``records`` hold several cases, those of them that still fit are then written
+        one case at a time, so the file keeps every whole case that fits, and the error of
+        the first case that does not is raised.
+
         :param records: rows to add, in order
         :returns: the number of rows written by this call
+        :raises OutputError: the disk refused the rows (the file ends at a whole row)
         """
+        try:
+            return self._write(records)
+        except OutputError:
+            parts = _whole_cases(records) if isinstance(records, Sequence) else []
+            if len(parts) < 2:
+                raise
+        try:   # reopened at its cut-back end, the one handle being closed by the error
+            self._handle = open(self.path, 'a', newline='', encoding='utf-8')  # noqa: SIM115
+        except OSError as exc:
+            raise output_error(self.path, exc) from None
+        self._csv = _writer(self._handle)
+        return sum(self._write(part) for part in parts)
+
+    def _write(self, records: Iterable[OutcomeRecord]) -> int:
         if self._handle is None:
             raise ValueError(f'{self.path}: writer is closed')
         handle = self._handle
@@ -543,6 +564,14 @@ class OutcomeWriter:
 
     def __exit__(self, *exc_info: object) -> None:
         self.close()
+
+
+def _whole_cases(records: Sequence[OutcomeRecord]) -> list[Sequence[OutcomeRecord]]:
+    """``records`` cut into runs of one case id each (the rows of a case follow each other)."""
+    ids = (records.case_ids() if isinstance(records, OutcomeColumns)
+           else [record.case_id for record in records])
+    starts = [0] + [i for i in range(1, len(ids)) if ids[i] != ids[i - 1]] + [len(ids)]
+    return [records[a:b] for a, b in itertools.pairwise(starts) if b > a]
 
 
 def write_outcomes_csv(path: str | os.PathLike[str], records: Iterable[OutcomeRecord], *,

@@ -15,6 +15,7 @@ import stat
 
 import pytest
 
+from fcw_ros.core.columns import OutcomeColumns
 from fcw_ros.core.errors import OutputError
 from fcw_ros.core.evaluate import evaluate_case, OutcomeRecord
 from fcw_ros.core.outputs import (
@@ -182,6 +183,23 @@ def test_outcome_writer_on_a_full_disk_keeps_whole_rows(small_disk: Path,
     assert read_outcomes_csv(path) == written
     with pytest.raises(ValueError, match='closed'):
         writer.write(records)
+
+
+@pytest.mark.parametrize('as_columns', [False, True], ids=['records', 'columns'])
+def test_a_batch_of_cases_on_a_full_disk_keeps_the_whole_cases_that_fit(
+        small_disk: Path, records: list[OutcomeRecord], as_columns: bool) -> None:
+    """One write of many cases (the graph and the core hand the writer batches): the disk
+    is full in the middle of it, and the cases of the batch that still fit stay, whole."""
+    path = small_disk / 'outcomes.csv'
+    batch = [r for i in range(200) for r in _renamed(records, f'CASE-{i:04d}')]
+    writer = OutcomeWriter(path)
+    with pytest.raises(OutputError, match='No space left on device'):
+        writer.write(OutcomeColumns.from_records(batch) if as_columns else batch)
+    writer.close()
+    kept = read_outcomes_csv(path)
+    assert kept, 'some cases of the batch fit on the disk'
+    assert len(kept) % len(records) == 0, 'only whole cases are kept'
+    assert kept == batch[:len(kept)]
 
 
 def test_outcome_writer_refuses_a_read_only_directory(read_only_dir: Path) -> None:
