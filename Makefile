@@ -1,7 +1,8 @@
 # fcw_ros: everything a fresh machine needs, in two commands.
 #   make sweep   runs the paper's parametric sweep into results/ with its report
 #                (ARGS="..." passes more options to it, e.g. ARGS="--out elsewhere")
-#   make test    runs the whole test suite (PYTEST_ARGS="..." passes options to pytest)
+#   make test    runs the whole test suite (PYTEST_ARGS="..." passes options to pytest),
+#                in TEST_WORKERS parallel processes (pytest-xdist; default: one per core)
 #   make test-fast  the unit tests of the core and io only (test/core, test/io; no test
 #                marked slow): the edit-run loop, under a minute on 2 cores
 # Both create .venv/ when it is missing, install the pinned ROS 2 Jazzy wheels and the
@@ -24,6 +25,10 @@ PKG_SOURCES := setup.py setup.cfg package.xml resource/fcw_ros $(wildcard config
 	$(wildcard bags/*.mcap) $(wildcard bags/pose_sample/*)
 ARGS ?=
 PYTEST_ARGS ?=
+# make test: pytest-xdist workers (auto: one per core; 0 runs the suite in one process). Whole
+# test files go to one worker each (--dist loadfile: a module's fixtures are built once),
+# in the order of test/conftest.py (the longest files first, --no-loadscope-reorder).
+TEST_WORKERS ?= auto
 
 .PHONY: all setup sweep test test-fast lint msgs colcon bench bags bags-check lock clean \
 	distclean optional-prereqs crime
@@ -83,7 +88,7 @@ $(CRIME_STAMP): requirements-crime.txt $(DEPS_STAMP)
 crime: $(CRIME_STAMP)
 
 test: setup $(CRIME_STAMP)
-	$(PY) -m pytest test $(PYTEST_ARGS)
+	$(PY) -m pytest test -n $(TEST_WORKERS) --dist loadfile --no-loadscope-reorder $(PYTEST_ARGS)
 
 test-fast: setup
 	$(PY) -m pytest test/core test/io -m 'not slow' -q $(PYTEST_ARGS)
