@@ -651,8 +651,11 @@ def _advance(system: _System, nodes: _Nodes, work: CaseWork, settings: StageSett
             return None, k
         state = player.publish_step(k)
 
-        def answered(step: int = k) -> bool:
-            return evaluator.done_step >= step
+        def answered(step: int = k, stamp: int = player.stamp_of(k)) -> bool:
+            # and the player has the step's brake request (it comes to the evaluator's and
+            # the player's subscriptions in either order over DDS): the next step's pose
+            # shows a request of this one (SPEC-stream 4)
+            return evaluator.done_step >= step and player.heard_ns >= stamp
 
         if realtime is None:
             done = bus.spin_until(answered, timeout)
