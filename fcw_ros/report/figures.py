@@ -244,17 +244,21 @@ def _free_spot_on_line(affected: float, y_top: float, points: Sequence[tuple[flo
     nx, ny = affected / y_top, affected / 100.0
     norm = math.hypot(nx, ny) or 1.0
     nx, ny = nx / norm, ny / norm
-    fractions = [(px / 100.0, py / y_top) for px, py in points]
+    fx = np.array([px / 100.0 for px, _ in points], dtype=float)
+    fy = np.array([py / y_top for _, py in points], dtype=float)
+    steps = np.linspace(0.0, 1.0, 81)
     best, best_score = None, 0.0
     for offset in (0.0, 0.035, -0.035):
-        for s in np.linspace(0.0, 1.0, 81):
-            cx = s * affected / 100.0 + offset * nx
-            cy = (1.0 - s) * affected / y_top + offset * ny
+        xs = steps * affected / 100.0 + offset * nx
+        ys = (1.0 - steps) * affected / y_top + offset * ny
+        # each spot's squared distance from the nearest point (1.0 when there is none):
+        # the same numbers as point by point, in one array operation per offset
+        scores = (np.min(np.maximum(np.abs(fx[None, :] - xs[:, None]) - half_w, 0.0) ** 2
+                         + np.maximum(np.abs(fy[None, :] - ys[:, None]) - half_h, 0.0) ** 2,
+                         axis=1) if len(fx) else np.ones_like(xs))
+        for cx, cy, score in zip(xs.tolist(), ys.tolist(), scores.tolist(), strict=True):
             if not (half_w <= cx <= 1.0 - half_w and half_h <= cy <= 1.0 - half_h):
                 continue
-            score = min((max(abs(fx - cx) - half_w, 0.0) ** 2
-                         + max(abs(fy - cy) - half_h, 0.0) ** 2 for fx, fy in fractions),
-                        default=1.0)
             if score > best_score + 1e-12:
                 best, best_score = (100.0 * cx, y_top * cy), score
         if best is not None and best_score > 4e-4:  # clear by 0.02 of the axes: keep it
