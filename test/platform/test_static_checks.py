@@ -44,12 +44,10 @@ def test_ruff_finds_nothing() -> None:
     _assert_clean(done)
 
 
-def test_mypy_strict_on_the_core() -> None:
-    done = _run_tool('mypy', 'fcw_ros/core')
-    _assert_clean(done)
-
-
-def test_mypy_on_the_whole_package() -> None:
+def test_mypy_on_the_whole_package_strict_on_the_core() -> None:
+    """mypy.ini checks fcw_ros.core strictly wherever the run starts (its module sections
+    go by module name; test_mypy_core_config_is_strict shows they are in force), so this
+    one run of the package covers what a separate run of fcw_ros/core would."""
     done = _run_tool('mypy', 'fcw_ros')
     _assert_clean(done)
 
