@@ -85,6 +85,16 @@ def _shown(argv: list[str]) -> str:
     return shlex.join(words).replace(tempfile.gettempdir(), '/tmp')
 
 
+def compile_bytecode() -> None:
+    """The package's modules compiled to ``__pycache__`` before anything is timed, as a
+    wheel install (and ``tools/install_package.py``) leaves them: the figures are those of
+    an installed package, not of its first import after an edit (Python does not write
+    bytecode at all under ``PYTHONDONTWRITEBYTECODE``; compiling is about 0.45 s of
+    ``sweep``'s start-up on the 2-core machine)."""
+    subprocess.run([sys.executable, '-m', 'compileall', '-q', '-j', '0', 'fcw_ros'],
+                   check=True, cwd=ROOT, stdout=subprocess.DEVNULL)
+
+
 def _load() -> float:
     return os.getloadavg()[0]
 
@@ -245,6 +255,7 @@ def main(argv: list[str] | None = None) -> int:
     old = json.loads(args.results.read_text()) if args.results.exists() else {}
     stamp = {**_commit(), 'date': _now(), 'machine': _machine()}
     figures = dict(old.get('figures', {}))
+    compile_bytecode()
     for key, entry in measure(set(args.only), args.repeat).items():
         figures[key] = {**entry, **stamp}
     args.results.parent.mkdir(parents=True, exist_ok=True)

@@ -58,9 +58,27 @@ def main() -> int:
         f'export PATH={prefix / "lib" / "fcw_ros"}:$PATH\n'
         f'export AMENT_PREFIX_PATH={prefix}${{AMENT_PREFIX_PATH:+:$AMENT_PREFIX_PATH}}\n'
         f'export CMAKE_PREFIX_PATH={prefix}${{CMAKE_PREFIX_PATH:+:$CMAKE_PREFIX_PATH}}\n')
+    _compile_bytecode()
     print(f'fcw_ros installed in {prefix}: {len(executables)} executables in lib/fcw_ros; '
           f'`source {prefix / "setup.bash"}` sets up ROS tools such as ros2cli')
     return 0
+
+
+def _compile_bytecode() -> None:
+    """Compile the package's modules to ``__pycache__`` as a wheel install does.
+
+    The develop install links the sources, so without this every executable compiles the
+    modules it imports on its first run, and on every run where Python does not write
+    bytecode (``PYTHONDONTWRITEBYTECODE``, a read-only tree): about 0.45 s of the 0.8 s
+    import of ``sweep`` on the 2-core machine (issue 21). A module changed later is
+    recompiled by Python as usual (the ``.pyc`` records the source's time and size).
+    """
+    done = subprocess.run([sys.executable, '-m', 'compileall', '-q', '-j', '0', 'fcw_ros'],
+                          cwd=ROOT, capture_output=True, text=True, check=False)
+    if done.returncode != 0:   # not fatal: the modules are then compiled when imported
+        sys.stderr.write(done.stdout + done.stderr)
+        sys.stderr.write('fcw_ros install: compileall failed (the modules are compiled when '
+                         'imported)\n')
 
 
 #: GNU env (coreutils >= 8.31) starts a program with signals blocked.
