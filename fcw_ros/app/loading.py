@@ -11,7 +11,6 @@ The core never imports this module (nor io nor data); the commands hand it the c
 from __future__ import annotations
 
 from collections.abc import Sequence
-import dataclasses
 from dataclasses import dataclass, field
 import functools
 from pathlib import Path
@@ -252,7 +251,14 @@ class RepeatedCases(Sequence[Case]):
     def _one(self, index: int) -> Case:
         k, i = divmod(index, len(self.cases))
         base = self.cases[i]
-        return base if k == 0 else dataclasses.replace(base, case_id=f'{base.case_id}~r{k}')
+        if k == 0:
+            return base
+        # dataclasses.replace(base, case_id=...) without its per-field work (0.7 against
+        # 5.5 us a copy): every field but the id is the original's, already validated
+        copy = object.__new__(type(base))
+        copy.__dict__.update(vars(base))
+        copy.__dict__['case_id'] = f'{base.case_id}~r{k}'
+        return copy
 
     @overload
     def __getitem__(self, index: int) -> Case: ...
