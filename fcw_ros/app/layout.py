@@ -7,7 +7,7 @@ one. The files and their names: :mod:`fcw_ros.io.run_files`.
 
 from __future__ import annotations
 
-from collections.abc import Iterable, Sequence
+from collections.abc import Callable, Iterable, Sequence
 import os
 from pathlib import Path
 import shutil
@@ -17,7 +17,7 @@ import numpy as np
 
 from fcw_ros.core.columns import OutcomeColumns
 from fcw_ros.core.evaluate import OutcomeRecord
-from fcw_ros.core.results import OutcomeWriter
+from fcw_ros.core.results import OutcomeWriter, RunningSummary
 from fcw_ros.core.road_users import ROAD_USERS_FILE
 from fcw_ros.engines.base import RecordSink
 from fcw_ros.io.results import (
@@ -58,16 +58,29 @@ class OrderedSink:
     :param after: the rank of the last case already in the file (-1 for none)
     """
 
-    def __init__(self, writer: RecordSink, order: Sequence[str], *, after: int = -1):
+    def __init__(self, writer: RecordSink, order: Sequence[str], *, after: int = -1,
+                 summary: RunningSummary | None = None):
         self.writer = writer
         self._rank = {case_id: i for i, case_id in enumerate(order)}
         self._last = after
         self.in_order = True
+        self.summary = summary
 
     def write(self, records: Sequence[OutcomeRecord], /) -> int:
         self._note(records.case_ids() if isinstance(records, OutcomeColumns)
                    else (record.case_id for record in records))
+        self._tally(records)
         return self.writer.write(records)
+
+    def _tally(self, records: Sequence[OutcomeRecord]) -> None:
+        """Add the rows to :attr:`summary` (if any), in the order of the run."""
+        if self.summary is None or not len(records):
+            return
+        columns = OutcomeColumns.from_records(records)
+        ids = columns.texts['case_id']
+        rank = np.asarray([self._rank.get(v, len(self._rank)) for v in ids.values],
+                          dtype=np.int64)[ids.codes]
+        self.summary.add(columns, rank * (1 << 24) + np.arange(len(columns), dtype=np.int64))
 
     def _note(self, case_ids: Iterable[str]) -> None:
         """Follow the cases as they come (a run of one id is one case): the first one that
@@ -92,10 +105,22 @@ class OrderedSink:
             return tuple(getattr(self.writer, 'grid_keys', ()))
         return None
 
+    @property
+    def prepare(self) -> Callable[[OutcomeColumns], object] | None:
+        """What worker processes can make of the rows for the writer before they return
+        them (the writer's ``prepare_in_workers``: the text of outcomes.csv, an Arrow
+        table of the Parquet dataset), or None."""
+        prepare = getattr(self.writer, 'prepare_in_workers', None)
+        return prepare if callable(prepare) else None
+
     def write_table(self, table: Any, case_ids: Sequence[str], /) -> int:
         """Pass on an Arrow table of the records of ``case_ids`` (whole cases, in the
         table's order) to a writer that takes tables (:attr:`table_keys` not None)."""
         self._note(case_ids)
+        if self.summary is not None:
+            from fcw_ros.io.results import table_columns  # noqa: PLC0415
+
+            self._tally(table_columns(table))
         return int(self.writer.write_table(table))  # type: ignore[attr-defined]
 
 

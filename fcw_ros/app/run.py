@@ -26,8 +26,10 @@ from __future__ import annotations
 
 from collections.abc import Callable, Iterator, Sequence
 import contextlib
+import dataclasses
 from dataclasses import dataclass, field
 import datetime
+import functools
 from pathlib import Path
 import time
 from typing import Any
@@ -35,13 +37,18 @@ from typing import Any
 from fcw_ros.app.core_cli import resume_records
 from fcw_ros.app.layout import canonical, open_outcomes, OrderedSink, prepare_fresh
 from fcw_ros.app.loading import DataSet
-from fcw_ros.core.case import Case
+from fcw_ros.core.case import Case, VRU_TYPES
 from fcw_ros.core.columns import join_records
 from fcw_ros.core.conflict import write_conflict_tables
 from fcw_ros.core.evaluate import OutcomeRecord
 from fcw_ros.core.params import ParamGrid
-from fcw_ros.core.results import SummaryRow, write_outcomes_csv
-from fcw_ros.core.road_users import road_user_types, vru_group_of
+from fcw_ros.core.results import RunningSummary, SummaryRow, write_outcomes_csv
+from fcw_ros.core.road_users import (
+    has_other_road_users,
+    road_user_types,
+    vru_group_of,
+    VRU_GROUP_PREFIX,
+)
 from fcw_ros.core.uncertainty import BenefitOptions, summarize_with_benefit
 from fcw_ros.engines.base import Engine, EngineResult, Job, ProgressFn, StopFn
 from fcw_ros.io.results import (
@@ -137,6 +144,20 @@ class RunResult:
         return dict(self.engine.invalid)
 
 
+def _with_road_user_groups(running: RunningSummary) -> list[SummaryRow]:
+    """The rows of summary.csv from a running summary: those of
+    :func:`~fcw_ros.core.uncertainty.summarize_with_benefit` without ``--ci`` and
+    ``--extrapolate`` (the ``VRU-<type>`` groups after the others, in the order of
+    :func:`~fcw_ros.core.road_users.vru_groups`)."""
+    rows = running.rows()
+    present = running.groups
+    known = [VRU_GROUP_PREFIX + t for t in VRU_TYPES]
+    for group in [g for g in known if g in present] + sorted(set(present).difference(known)):
+        rows += [dataclasses.replace(row, scenario=group)
+                 for row in running.rows_of_group(group)]
+    return rows
+
+
 class RunOutputs:
     """The output directory of one run and every file in it (module docstring).
 
@@ -157,6 +178,8 @@ class RunOutputs:
         self._done_before: set[str] = set()
         self._kept_rows = 0
         self._todo: Sequence[Case] = data.cases
+        self._running: RunningSummary | None = None
+        self._road_users: dict[str, str] | None = None
 
     # ------------------------------------------------------------------ 1. start
 
@@ -206,8 +229,28 @@ class RunOutputs:
                          if case_id in self._done_before), default=-1)
         with open_outcomes(self.outcomes, append=True, fmt=self.settings.fmt,
                            grid_keys=self.keys) as writer:
-            ordered = OrderedSink(writer, self.order, after=last_kept)
+            ordered = OrderedSink(writer, self.order, after=last_kept,
+                                  summary=self._running_summary())
+            self._running = ordered.summary
             yield ordered
+
+    def _vru_types(self) -> dict[str, str]:
+        if self._road_users is None:
+            self._road_users = road_user_types(self.data.cases)
+        return self._road_users
+
+    def _running_summary(self) -> RunningSummary | None:
+        """The summary gathered from the rows as they are written, for a Parquet dataset
+        (summary.csv then needs no pass over it): without ``--ci`` and ``--extrapolate``
+        (which need every row at once) and without rows kept from an earlier run."""
+        benefit = self.settings.benefit
+        if (self.settings.fmt != 'parquet' or benefit.ci is not None
+                or benefit.national is not None or self._kept_rows):
+            return None
+        vru_types = self._vru_types()
+        return RunningSummary(benefit.curves, self.keys, group_of=(
+            functools.partial(vru_group_of, vru_types=vru_types)
+            if has_other_road_users(vru_types) else None))
 
     def run(self, make_engine: Callable[[], Engine], *, progress: ProgressFn | None = None,
             stop: StopFn | None = None) -> RunResult:
@@ -235,7 +278,7 @@ class RunOutputs:
 
     def _summary(self, result: EngineResult, *, in_order: bool
                  ) -> tuple[Sequence[OutcomeRecord], list[SummaryRow]]:
-        vru_types = road_user_types(self.data.cases)
+        vru_types = self._vru_types()
         benefit = self.settings.benefit
         base = self.grid.base
 
@@ -253,7 +296,9 @@ class RunOutputs:
             records = []
             if not in_order:
                 rewrite_in_order(self.outcomes, self.order)
-            if benefit.ci is None:      # one combination at a time: bounded memory
+            if self._running is not None:   # gathered as the rows were written
+                rows = _with_road_user_groups(self._running)
+            elif benefit.ci is None:      # one combination at a time: bounded memory
                 rows = summarize_parquet(self.outcomes, summary_of, group_of=lambda r: (
                     r.scenario, vru_group_of(r.case_id, vru_types)))
             else:                       # the bootstrap resamples cases over every row

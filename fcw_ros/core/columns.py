@@ -17,7 +17,7 @@ optional times), so every table is the same byte for byte whichever form reaches
 
 from __future__ import annotations
 
-from collections.abc import Iterable, Iterator, Sequence
+from collections.abc import Callable, Hashable, Iterable, Iterator, Sequence
 from dataclasses import dataclass, fields
 import math
 from typing import Any, overload
@@ -78,7 +78,7 @@ class OutcomeColumns(Sequence[OutcomeRecord]):
     :param texts: :data:`TEXT_COLUMNS` name -> :class:`Coded`
     """
 
-    __slots__ = ('floats', 'texts', '_n')
+    __slots__ = ('floats', 'texts', '_n', '_prepared')
 
     def __init__(self, floats: dict[str, FloatArray], texts: dict[str, Coded]):
         n = len(floats['weight'])
@@ -91,6 +91,7 @@ class OutcomeColumns(Sequence[OutcomeRecord]):
         self.floats = floats
         self.texts = texts
         self._n = n
+        self._prepared: dict[Hashable, Any] = {}
 
     # ------------------------------------------------------------------ construction
 
@@ -198,6 +199,28 @@ class OutcomeColumns(Sequence[OutcomeRecord]):
             return [None if math.isnan(v) else v for v in values] if name in OPTIONAL_COLUMNS \
                 else values
         return self.texts[name].items()
+
+    def prepared(self, key: Hashable, make: Callable[[OutcomeColumns], Any]) -> Any:
+        """``make(self)``, made once and kept under ``key``: a form of the rows for a writer
+        (the text of outcomes.csv, an Arrow table), which a worker process can make before
+        it returns the columns (what is kept is pickled with them), sparing the process
+        that writes the file that work."""
+        if key not in self._prepared:
+            self._prepared[key] = make(self)
+        return self._prepared[key]
+
+    def csv_rows(self, n_grid_keys: int) -> str:
+        """The rows as outcomes.csv holds them (no header;
+        :func:`fcw_ros.core.results.format_outcome_rows`), formatted once
+        (:meth:`prepared`).
+
+        :param n_grid_keys: the number of ``--grid`` key columns
+        """
+        from fcw_ros.core.results import format_outcome_rows  # noqa: PLC0415 (imports this)
+
+        text: str = self.prepared(('csv', n_grid_keys),
+                                  lambda columns: format_outcome_rows(columns, n_grid_keys))
+        return text
 
     def case_ids(self) -> list[str]:
         """The case id of every row."""

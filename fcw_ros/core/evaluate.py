@@ -365,8 +365,13 @@ def tuned_gc(threshold: int = 20_000) -> Iterator[None]:
             gc.unfreeze()
 
 
+#: What a worker makes of a task's columns before it returns them (kept in them:
+#: :meth:`~fcw_ros.core.columns.OutcomeColumns.prepared`), e.g. the text of outcomes.csv.
+Prepare = Callable[['OutcomeColumns'], object]
+
+
 # What forked workers inherit: the cases and the grid of the running sweep (set in place).
-_WORKER_STATE: dict[str, tuple[Sequence[Case], ParamGrid]] = {}
+_WORKER_STATE: dict[str, tuple[Sequence[Case], ParamGrid, Prepare | None]] = {}
 
 
 #: Cases per task of :func:`iter_sweep_columns` at most (a task's columns: about 9,000 rows).
@@ -377,13 +382,19 @@ TASKS_AHEAD = 4
 
 
 def _sweep_chunk(bounds: tuple[int, int]) -> OutcomeColumns:
-    cases, grid = _WORKER_STATE['sweep']
-    return evaluate_cases_columns(cases[bounds[0]:bounds[1]], grid)
+    cases, grid, prepare = _WORKER_STATE['sweep']
+    return _prepared(evaluate_cases_columns(cases[bounds[0]:bounds[1]], grid), prepare)
 
 
-def _sweep_cases(payload: tuple[Sequence[Case], ParamGrid]) -> OutcomeColumns:
-    cases, grid = payload
-    return evaluate_cases_columns(cases, grid)
+def _sweep_cases(payload: tuple[Sequence[Case], ParamGrid, Prepare | None]) -> OutcomeColumns:
+    cases, grid, prepare = payload
+    return _prepared(evaluate_cases_columns(cases, grid), prepare)
+
+
+def _prepared(columns: OutcomeColumns, prepare: Prepare | None) -> OutcomeColumns:
+    if prepare is not None:   # e.g. the rows of outcomes.csv, formatted in the worker
+        prepare(columns)
+    return columns
 
 
 def _task_bounds(total: int, workers: int, task_cases: int) -> list[tuple[int, int]]:
@@ -393,7 +404,7 @@ def _task_bounds(total: int, workers: int, task_cases: int) -> list[tuple[int, i
 
 
 def iter_sweep_columns(cases: Sequence[Case], grid: ParamGrid, *, workers: int = 1,
-                       task_cases: int = TASK_CASES
+                       task_cases: int = TASK_CASES, prepare: Prepare | None = None
                        ) -> Generator[tuple[int, int, OutcomeColumns], None, None]:
     """Evaluate the cases in tasks of consecutive cases; yield ``(lo, hi, columns)`` of
     ``cases[lo:hi]`` task by task, in case order.
@@ -407,6 +418,11 @@ def iter_sweep_columns(cases: Sequence[Case], grid: ParamGrid, *, workers: int =
     :param grid: the grid (validated here)
     :param workers: processes; 1 evaluates in this process
     :param task_cases: cases per task at most
+    :param prepare: with workers, called in the worker on each task's columns before they
+        are returned (what it makes is kept in them,
+        :meth:`~fcw_ros.core.columns.OutcomeColumns.prepared`: e.g. the text of
+        outcomes.csv); a module-level function or a partial of one where workers are not
+        forked
     """
     grid.validate()
     total = len(cases)
@@ -417,7 +433,7 @@ def iter_sweep_columns(cases: Sequence[Case], grid: ParamGrid, *, workers: int =
         return
     forked = 'fork' in multiprocessing.get_all_start_methods()
     if forked:   # forked workers inherit the cases: nothing big is pickled on the way in
-        _WORKER_STATE['sweep'] = (cases, grid)
+        _WORKER_STATE['sweep'] = (cases, grid, prepare)
         pool = ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context('fork'))
     else:
         pool = ProcessPoolExecutor(workers)
@@ -431,7 +447,7 @@ def iter_sweep_columns(cases: Sequence[Case], grid: ParamGrid, *, workers: int =
                     break
                 lo, hi = task
                 future = (pool.submit(_sweep_chunk, task) if forked else
-                          pool.submit(_sweep_cases, (list(cases[lo:hi]), grid)))
+                          pool.submit(_sweep_cases, (list(cases[lo:hi]), grid, prepare)))
                 pending.append((lo, hi, future))
             if not pending:
                 return

@@ -25,6 +25,7 @@ from collections.abc import Callable, Iterable, Mapping, Sequence
 import contextlib
 import csv
 from dataclasses import dataclass, replace
+import functools
 import io
 import itertools
 import math
@@ -52,6 +53,7 @@ __all__ = [
     'outcome_columns',
     'summary_columns',
     'OutcomeWriter',
+    'RunningSummary',
     'SummaryRow',
     'best_combinations',
     'completed_case_ids',
@@ -190,6 +192,10 @@ def _not_evaluated_cells(r: OutcomeRecord) -> list[str]:
             _float_cell(r.original_impact_speed_mps), _float_cell(r.impact_speed_mps),
             _float_cell(r.speed_reduction_mps), _float_cell(r.probability), r.brake_source,
             *r.grid_values]
+
+
+def _csv_rows(columns: OutcomeColumns, n_grid_keys: int) -> str:
+    return columns.csv_rows(n_grid_keys)
 
 
 def _csv_field(text: str) -> str:
@@ -510,6 +516,18 @@ class OutcomeWriter:
             if keep != len(data):
                 handle.truncate(keep)
 
+    @property
+    def csv_grid_keys(self) -> int:
+        """The number of ``--grid`` key columns of the file."""
+        return len(self.columns) - len(OUTCOME_COLUMNS)
+
+    @property
+    def prepare_in_workers(self) -> Callable[[OutcomeColumns], object]:
+        """Formats columns' rows for this file
+        (:meth:`~fcw_ros.core.columns.OutcomeColumns.csv_rows`, kept in them): what an
+        engine's worker processes can do before they return the columns."""
+        return functools.partial(_csv_rows, n_grid_keys=self.csv_grid_keys)
+
     def write(self, records: Iterable[OutcomeRecord]) -> int:
         """Write records and flush.
 
@@ -540,7 +558,7 @@ class OutcomeWriter:
             raise ValueError(f'{self.path}: writer is closed')
         handle = self._handle
         if isinstance(records, OutcomeColumns):
-            text = format_outcome_rows(records, len(self.columns) - len(OUTCOME_COLUMNS))
+            text = records.csv_rows(self.csv_grid_keys)
             self._flushed(lambda: handle.write(text))
             count = len(records)
         else:
@@ -733,89 +751,247 @@ def _joint(codes: Sequence[NDArray[Any]]) -> NDArray[np.int64]:
 
 def _summarize_columns(columns: OutcomeColumns, curves: Sequence[RiskCurve],
                        grid_keys: tuple[str, ...]) -> list[SummaryRow]:
-    """:func:`summarize` of columns, the same rows from the same sums: each group's values
-    are gathered in record order and summed with :func:`math.fsum` as there."""
-    n = len(columns)
-    if n == 0:
-        return []
-    f, t = columns.floats, columns.texts
-    models = t['reaction_model']
-    fixed_code = np.asarray([v == 'fixed' for v in models.values])[models.codes]
-    # the combination of each row (_group_key): FOV, trigger, reaction (fixed only), grid
-    # values, reaction model; equal floats are one key as in a dict (-0.0 == 0.0)
-    parts: list[NDArray[Any]] = [_codes(f['fov_deg']), _codes(f['trigger_ttc_s']),
-             _codes(np.where(fixed_code, f['reaction_s'], 0.0)),
-             t['grid_values'].codes, models.codes]
-    _, first, combo_of = np.unique(_joint(parts), return_index=True, return_inverse=True)
-    combo_of = combo_of.reshape(-1)
-    rank = np.empty(len(first), dtype=np.int64)   # combinations in order of first appearance
-    rank[np.argsort(first, kind='stable')] = np.arange(len(first))
-    combo_of = rank[combo_of]
-    first = np.sort(first)
-    outcome = t['outcome']
-    known = np.asarray([v in OUTCOMES for v in outcome.values] or [True])[outcome.codes]
-    # a case twice in one combination (a distribution: with the same outcome, reason and
-    # brake source), or an unknown outcome: the first such row raises, as in summarize
-    zero = np.zeros(n, dtype=np.int64)
-    row_key = _joint([t['case_id'].codes, combo_of,
-                      np.where(fixed_code, zero, outcome.codes),
-                      np.where(fixed_code, zero, t['reason'].codes),
-                      np.where(fixed_code, zero, t['brake_source'].codes)])
-    _, once = np.unique(row_key, return_index=True)
-    bad = np.ones(n, dtype=bool)
-    bad[once] = False
-    bad |= ~known
-    if bad.any():
-        record = columns[int(np.argmax(bad))]
-        if known[int(np.argmax(bad))]:
-            raise CaseError(record.case_id, 'fov_deg/trigger_ttc_s/reaction_s',
-                            f'two outcome records for combination {_group_key(record)[:3]}')
-        raise CaseError(record.case_id, 'outcome', f'unknown outcome {record.outcome!r}')
-    scenario = t['scenario']
-    order = np.argsort(combo_of, kind='stable')   # rows by combination, record order within
-    bounds = np.searchsorted(combo_of[order], np.arange(len(first) + 1))
-    groups = _group_order(scenario.values)
-    code_of = {v: i for i, v in enumerate(scenario.values)}
-    outcomes = np.asarray(outcome.values, dtype=object)
-    rows = []
-    for group in groups:
-        for combo in range(len(first)):
-            members = order[bounds[combo]:bounds[combo + 1]]
-            if group != ALL:
-                members = members[scenario.codes[members] == code_of.get(group, -1)]
-            if not members.size:
+    """:func:`summarize` of columns, the same rows from the same exact-rounded sums
+    (:class:`RunningSummary` of one part)."""
+    running = RunningSummary(curves, grid_keys)
+    running.add(columns)
+    return running.rows()
+
+
+class RunningSummary:
+    """:func:`summarize` of outcome rows given part by part, without holding them.
+
+    Rows ``not_evaluated`` are left out, as by :func:`summarize`. Each part (:class:`~fcw_ros.core.columns.OutcomeColumns`) is checked as
+    :func:`summarize` checks its records (an unknown outcome, a case twice in one
+    combination), and its weighted sums are added exactly per combination, scenario,
+    road-user group and outcome (:class:`~fcw_ros.core.exact_sums.ExactSums`): the rows
+    are those of :func:`summarize` of every row at once, byte for byte, whatever the
+    parts. A case's rows must all come in one part (an engine's chunks are whole cases):
+    a case split over parts would be counted once per part in ``n_cases``, and a case
+    given twice in two parts is not noticed.
+
+    :param curves: the injury-risk curves
+    :param grid_keys: the ``--grid`` keys of the records' ``grid_values``
+    :param group_of: case id -> its road-user group (e.g. ``VRU-cyclist``), for
+        :meth:`rows_of_group`; None: one group
+    """
+
+    def __init__(self, curves: Sequence[RiskCurve] = DEFAULT_CURVES,
+                 grid_keys: Sequence[str] = (), *,
+                 group_of: Callable[[str], str] | None = None):
+        from fcw_ros.core.exact_sums import ExactSums  # noqa: PLC0415
+
+        self.curves = tuple(curves)
+        self.grid_keys = tuple(grid_keys)
+        self._group_of = group_of
+        self._sums = ExactSums(2 + 2 * len(self.curves))
+        self._combos: dict[Group, int] = {}        # group key -> combination number
+        self._first: dict[tuple[int, str], int] = {}   # (combination, group) -> first row
+        self._scenarios: dict[str, int] = {}
+        self._groups: dict[str, int] = {}
+        self._cells: dict[tuple[int, int, int, int], int] = {}
+        self._rows: list[int] = []                 # rows per cell
+        self._cases: dict[tuple[int, int, int], int] = {}   # cases per (combo, scen, group)
+        self._seen = 0
+
+    def add(self, columns: OutcomeColumns, order: NDArray[np.int64] | None = None) -> None:
+        """Add the rows of one part.
+
+        :param columns: the rows (whole cases)
+        :param order: where each row comes in the run (e.g. case rank * 2**24 + row), for
+            the order of the combinations (first appearance); default: after every row
+            added so far, in the part's order
+        :raises CaseError: as :func:`summarize`
+        """
+        if order is None:
+            order = self._seen + np.arange(len(columns), dtype=np.int64)
+        self._seen += len(columns)
+        outcome = columns.texts['outcome']
+        if NOT_EVALUATED in outcome.values:   # no outcome: in no rate, as in summarize
+            rows = np.flatnonzero(outcome.codes != outcome.values.index(NOT_EVALUATED))
+            columns, order = columns.take(rows), np.asarray(order)[rows]
+        n = len(columns)
+        if n == 0:
+            return
+        f, t = columns.floats, columns.texts
+        models = t['reaction_model']
+        fixed_code = np.asarray([v == 'fixed' for v in models.values])[models.codes]
+        # the combination of each row (_group_key): FOV, trigger, reaction (fixed only),
+        # grid values, reaction model; equal floats are one key as in a dict (-0.0 == 0.0)
+        parts: list[NDArray[Any]] = [_codes(f['fov_deg']), _codes(f['trigger_ttc_s']),
+                                     _codes(np.where(fixed_code, f['reaction_s'], 0.0)),
+                                     t['grid_values'].codes, models.codes]
+        _, first, local_combo = np.unique(_joint(parts), return_index=True,
+                                          return_inverse=True)
+        local_combo = local_combo.reshape(-1)
+        outcome = t['outcome']
+        known = np.asarray([v in OUTCOMES for v in outcome.values] or [True])[outcome.codes]
+        # a case twice in one combination (a distribution: with the same outcome, reason
+        # and brake source), or an unknown outcome: the first such row raises, as in
+        # summarize
+        zero = np.zeros(n, dtype=np.int64)
+        row_key = _joint([t['case_id'].codes, local_combo,
+                          np.where(fixed_code, zero, outcome.codes),
+                          np.where(fixed_code, zero, t['reason'].codes),
+                          np.where(fixed_code, zero, t['brake_source'].codes)])
+        _, once = np.unique(row_key, return_index=True)
+        bad = np.ones(n, dtype=bool)
+        bad[once] = False
+        bad |= ~known
+        if bad.any():
+            record = columns[int(np.argmax(bad))]
+            if known[int(np.argmax(bad))]:
+                raise CaseError(record.case_id, 'fov_deg/trigger_ttc_s/reaction_s',
+                                f'two outcome records for combination '
+                                f'{_group_key(record)[:3]}')
+            raise CaseError(record.case_id, 'outcome', f'unknown outcome {record.outcome!r}')
+        # combinations, scenarios and groups of the part -> numbers of the run
+        combo_number = np.empty(len(first), dtype=np.int64)
+        for local, row in enumerate(first.tolist()):
+            key = _group_key(columns[row])
+            number = self._combos.get(key)
+            if number is None:
+                if len(self.grid_keys) != len(key[3]):
+                    raise CaseError(columns[row].case_id, 'grid_values',
+                                    f'{len(key[3])} grid values for the keys '
+                                    f'{list(self.grid_keys)}')
+                number = self._combos[key] = len(self._combos)
+            combo_number[local] = number
+        combo = combo_number[local_combo]
+        scenario = t['scenario']
+        scenario_number = np.asarray([self._scenarios.setdefault(v, len(self._scenarios))
+                                      for v in scenario.values] or [0],
+                                     dtype=np.int64)[scenario.codes]
+        ids = t['case_id']
+        if self._group_of is None:
+            group = zero
+            group_names = [''] * len(ids.values)
+        else:
+            group_names = [self._group_of(v) for v in ids.values]
+            group = np.asarray([self._groups.setdefault(g, len(self._groups))
+                                for g in group_names] or [0], dtype=np.int64)[ids.codes]
+        outcome_rank = np.asarray([OUTCOMES.index(v) if v in OUTCOMES else 0
+                                   for v in outcome.values] or [0],
+                                  dtype=np.int64)[outcome.codes]
+        # first appearance of each (combination, group) and of each combination
+        place = _joint([combo, group])
+        by_place = np.argsort(place, kind='stable')
+        sorted_place = place[by_place]
+        starts = np.flatnonzero(np.r_[True, sorted_place[1:] != sorted_place[:-1]])
+        earliest = np.minimum.reduceat(np.asarray(order, dtype=np.int64)[by_place], starts)
+        for row, rank in zip(by_place[starts].tolist(), earliest.tolist(), strict=True):
+            number = int(combo[row])
+            for place_key in ((number, group_names[int(ids.codes[row])]), (number, '')):
+                if place_key not in self._first or rank < self._first[place_key]:
+                    self._first[place_key] = rank
+        # the cells of the run and the exact sums of the part
+        local_cell = _joint([combo, scenario_number, group, outcome_rank])
+        keys, cell_rows, counts = np.unique(local_cell, return_index=True,
+                                            return_counts=True)
+        cell_number = np.empty(len(keys), dtype=np.int64)
+        for index, row in enumerate(cell_rows.tolist()):
+            key4 = (int(combo[row]), int(scenario_number[row]), int(group[row]),
+                    int(outcome_rank[row]))
+            number = self._cells.get(key4)
+            if number is None:
+                number = self._cells[key4] = len(self._cells)
+                self._rows.append(0)
+            cell_number[index] = number
+            self._rows[number] += int(counts[index])
+        cells = cell_number[np.searchsorted(keys, local_cell)]
+        mass = f['weight'] * f['probability']
+        kinds = np.asarray(outcome.values, dtype=object)[outcome.codes]
+        terms = [mass, mass * f['speed_reduction_mps']]
+        if self.curves:
+            with_fcw, original = row_risks(self.curves, kinds, f['impact_speed_mps'],
+                                           f['original_impact_speed_mps'])
+            for index in range(len(self.curves)):
+                terms += [mass * with_fcw[:, index], mass * original[:, index]]
+        self._sums.add(cells, np.vstack(terms))
+        # cases per (combination, scenario, group): a case's rows are in one part
+        trio = _joint([combo, scenario_number, group])
+        width = int(ids.codes.max(initial=0)) + 1
+        pairs = np.unique(trio * width + ids.codes)
+        trios, per_trio = np.unique(pairs // width, return_counts=True)
+        trio_rows = {int(v): i for i, v in enumerate(trio.tolist())}
+        for value, count in zip(trios.tolist(), per_trio.tolist(), strict=True):
+            row = trio_rows[value]
+            key3 = (int(combo[row]), int(scenario_number[row]), int(group[row]))
+            self._cases[key3] = self._cases.get(key3, 0) + int(count)
+
+    @property
+    def groups(self) -> list[str]:
+        """The road-user groups of the rows added (``group_of``), in order of appearance."""
+        return list(self._groups)
+
+    def rows(self) -> list[SummaryRow]:
+        """The rows of :func:`summarize` of every row added: group by group (ALL, the
+        scenarios), combinations in order of first appearance."""
+        return self._rows_of(_group_order(self._scenarios), None)
+
+    def rows_of_group(self, group: str) -> list[SummaryRow]:
+        """The ALL rows of the cases of one road-user group (``group_of``): what
+        :func:`summarize` of their rows gives for ALL, with scenario ``ALL``."""
+        return self._rows_of([ALL], group)
+
+    def _rows_of(self, groups: Sequence[str], road_group: str | None) -> list[SummaryRow]:
+        by_combo = {number: key for key, number in self._combos.items()}
+        wanted = -1 if road_group is None else self._groups.get(road_group, -2)
+        place = '' if road_group is None else road_group
+        combos = sorted((rank, combo) for (combo, g), rank in self._first.items()
+                        if g == place)
+        cells_of: dict[tuple[int, int], list[list[int]]] = {}
+        for (combo, scen, group, outcome), number in self._cells.items():
+            if wanted not in (-1, group):
                 continue
-            head = columns[int(first[combo])]
-            group_key = _group_key(head)
-            if len(grid_keys) != len(group_key[3]):
-                raise CaseError(head.case_id, 'grid_values',
-                                f'{len(group_key[3])} grid values for the keys '
-                                f'{list(grid_keys)}')
-            weight = f['weight'][members]
-            probability = f['probability'][members]
-            kinds = outcomes[outcome.codes[members]]
-            mass = weight * probability
-            total = math.fsum(mass.tolist())
-            by_outcome = {o: math.fsum(mass[kinds == o].tolist()) for o in OUTCOMES}
-            mitigated = kinds == 'mitigated'
-            mean = None
-            if mitigated.any():
-                mean = (math.fsum((mass[mitigated]
-                                   * f['speed_reduction_mps'][members][mitigated]).tolist())
-                        / by_outcome['mitigated'])
-            row = SummaryRow(
-                scenario=group, fov_deg=group_key[0], trigger_ttc_s=group_key[1],
-                reaction_s=math.nan if group_key[2] is None else group_key[2],
-                n_cases=int(np.unique(t['case_id'].codes[members]).size),
-                grid_values=group_key[3], grid_keys=grid_keys, reaction_model=group_key[4],
-                avoided_rate=by_outcome['avoided'] / total,
-                mitigated_rate=by_outcome['mitigated'] / total,
-                no_effect_rate=by_outcome['no_effect'] / total,
-                mean_speed_reduction_mps=mean)
-            rows.append(_risk_columns(row, curves, weight, probability, kinds,
-                                      f['impact_speed_mps'][members],
-                                      f['original_impact_speed_mps'][members]))
-    return rows
+            cells_of.setdefault((combo, scen), [[], [], []])[outcome].append(number)
+        cases: dict[tuple[int, int], int] = {}
+        for (combo, scen, group), count in self._cases.items():
+            if wanted in (-1, group):
+                cases[(combo, scen)] = cases.get((combo, scen), 0) + count
+        sums = self._sums
+        rows = []
+        for name in groups:
+            scenarios = (list(self._scenarios.values()) if name == ALL else
+                         [self._scenarios[name]] if name in self._scenarios else [])
+            for _, combo in combos:
+                by_outcome_cells: list[list[int]] = [[], [], []]
+                n_cases = 0
+                for scen in scenarios:
+                    found = cells_of.get((combo, scen))
+                    if found is not None:
+                        for index in range(len(OUTCOMES)):
+                            by_outcome_cells[index] += found[index]
+                        n_cases += cases.get((combo, scen), 0)
+                every = [c for cells in by_outcome_cells for c in cells]
+                if not every:
+                    continue
+                key = by_combo[combo]
+                total = sums.total(0, every)
+                by_outcome = {o: sums.total(0, by_outcome_cells[i])
+                              for i, o in enumerate(OUTCOMES)}
+                mitigated = by_outcome_cells[OUTCOMES.index('mitigated')]
+                mean = (sums.total(1, mitigated) / by_outcome['mitigated']
+                        if any(self._rows[c] for c in mitigated) else None)
+                row = SummaryRow(
+                    scenario=name, fov_deg=key[0], trigger_ttc_s=key[1],
+                    reaction_s=math.nan if key[2] is None else key[2], n_cases=n_cases,
+                    grid_values=key[3], grid_keys=self.grid_keys, reaction_model=key[4],
+                    avoided_rate=by_outcome['avoided'] / total,
+                    mitigated_rate=by_outcome['mitigated'] / total,
+                    no_effect_rate=by_outcome['no_effect'] / total,
+                    mean_speed_reduction_mps=mean)
+                if self.curves:
+                    risks: list[tuple[str, float | None]] = []
+                    for index, curve in enumerate(self.curves):
+                        for column, quantity in ((f'risk_{curve.name}', 2 + 2 * index),
+                                                 (f'risk_{curve.name}_original',
+                                                  3 + 2 * index)):
+                            risks.append((column, math.nan if total <= 0.0 else
+                                          sums.total(quantity, every) / total))
+                    row = row.with_columns(risks)
+                rows.append(row)
+        return rows
 
 
 def _risk_columns(row: SummaryRow, curves: Sequence[RiskCurve], weight: Any,

@@ -14,7 +14,7 @@ import time
 
 from fcw_ros.core.case import Case
 from fcw_ros.core.columns import OutcomeColumns
-from fcw_ros.core.evaluate import iter_sweep_columns, OutcomeRecord, tuned_gc
+from fcw_ros.core.evaluate import iter_sweep_columns, OutcomeRecord, Prepare, tuned_gc
 from fcw_ros.core.params import ParamGrid
 from fcw_ros.engines.base import EngineResult, Job, ProgressFn, RecordSink, StopFn
 
@@ -27,8 +27,8 @@ CHUNK_CASES = 256
 def evaluate_into(writer: RecordSink | None, cases: Sequence[Case], grid: ParamGrid, *,
                   workers: int = 1, progress: Callable[[int], None] | None = None,
                   stop: Callable[[], bool] | None = None,
-                  keep: bool = True, finished: set[str] | None = None
-                  ) -> tuple[Sequence[OutcomeRecord], bool]:
+                  keep: bool = True, finished: set[str] | None = None,
+                  prepare: Prepare | None = None) -> tuple[Sequence[OutcomeRecord], bool]:
     """Evaluate the cases task by task; each task's rows go to ``writer`` (flushed).
 
     Tasks of consecutive cases (:func:`~fcw_ros.core.evaluate.iter_sweep_columns`: at most
@@ -46,13 +46,16 @@ def evaluate_into(writer: RecordSink | None, cases: Sequence[Case], grid: ParamG
     :param stop: polled before each task's rows are written; True ends the run early
     :param keep: return the records (False: only the writer gets them, for large runs)
     :param finished: if given, the ids of the finished cases are added to it
+    :param prepare: what the worker processes make of each task's rows for the writer
+        (:func:`~fcw_ros.core.evaluate.iter_sweep_columns`; e.g. the text of outcomes.csv)
     :returns: the records (case then grid order) and whether ``stop`` ended the run
     """
     parts: list[OutcomeColumns] = []
     grid.validate()
     interrupted = False
     with tuned_gc():
-        tasks = iter_sweep_columns(cases, grid, workers=workers, task_cases=CHUNK_CASES)
+        tasks = iter_sweep_columns(cases, grid, workers=workers, task_cases=CHUNK_CASES,
+                                   prepare=prepare)
         try:
             for lo, hi, chunk in tasks:
                 if stop is not None and stop():
@@ -84,6 +87,7 @@ class CoreEngine:
         finished: set[str] = set()
         records, interrupted = evaluate_into(sink, job.cases, job.grid, workers=self.workers,
                                              stop=stop, progress=progress,
-                                             keep=job.keep_records, finished=finished)
+                                             keep=job.keep_records, finished=finished,
+                                             prepare=getattr(sink, 'prepare', None))
         return EngineResult(records if job.keep_records else [], finished,
                             interrupted=interrupted, seconds=time.perf_counter() - start)

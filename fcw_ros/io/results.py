@@ -42,10 +42,11 @@ from fcw_ros.core.results import (
 )
 
 __all__ = ['ERRORS_FILE', 'FORMATS', 'OUTCOMES_FILE', 'OUTCOMES_PARQUET', 'ParquetOutcomeWriter',
+           'prepared_table',
            'RUN_FILE', 'SUMMARY_FILE', 'TABLE_FILE',
            'ROW_GROUP_ROWS', 'outcomes_path', 'open_outcome_writer', 'read_outcomes',
            'read_outcomes_parquet', 'records_table', 'resume_parquet', 'rewrite_in_order',
-           'summarize_parquet']
+           'summarize_parquet', 'table_columns']
 
 FORMATS = ('csv', 'parquet')
 # The files of a run directory: written by sweep and python -m fcw_ros.core, read by the
@@ -107,6 +108,13 @@ def records_table(records: Sequence[OutcomeRecord], grid_keys: Sequence[str] = (
     for i, key in enumerate(grid_keys):
         columns[key] = [r.grid_values[i] for r in records]
     return pa.Table.from_pydict(columns, schema=_schema(tuple(grid_keys)))
+
+
+def prepared_table(columns: OutcomeColumns, grid_keys: Sequence[str] = ()) -> Any:
+    """:func:`records_table` of columns, made once and kept in them
+    (:meth:`~fcw_ros.core.columns.OutcomeColumns.prepared`)."""
+    keys = tuple(grid_keys)
+    return columns.prepared(('arrow', keys), lambda rows: _columns_table(rows, keys))
 
 
 def _columns_table(records: OutcomeColumns, grid_keys: tuple[str, ...]) -> Any:
@@ -172,8 +180,17 @@ class ParquetOutcomeWriter:
         rows: Sequence[OutcomeRecord] = (records if isinstance(records, OutcomeColumns)
                                          else list(records))
         step = self.row_group_rows       # columns built a row group at a time, not all at once
+        if isinstance(rows, OutcomeColumns) and len(rows) <= step:   # made in a worker?
+            return self.write_table(prepared_table(rows, self.grid_keys))
         return sum(self.write_table(records_table(rows[lo:lo + step], self.grid_keys))
                    for lo in range(0, len(rows), step))
+
+    @property
+    def prepare_in_workers(self) -> Callable[[OutcomeColumns], object]:
+        """Builds the Arrow table of columns for this dataset (:func:`prepared_table`,
+        kept in them): what an engine's worker processes can do before they return the
+        columns, so that this process only writes."""
+        return functools.partial(prepared_table, grid_keys=self.grid_keys)
 
     def write_table(self, table: Any) -> int:
         """Add the records of an Arrow table made by :func:`records_table` with this
@@ -259,6 +276,15 @@ def _records(table: Any) -> list[OutcomeRecord]:
                           reaction_model=reaction_model_of(dict(zip(keys, values, strict=True)),
                                                            'fixed'))
             for row, values in zip(zip(*fixed, strict=True), grid_values, strict=True)]
+
+
+def table_columns(table: Any) -> OutcomeColumns:
+    """The records of an Arrow table of the dataset (:func:`records_table`) as columns:
+    the same values, no record built (with ``--grid`` key columns: through the records).
+
+    :raises FormatError: the table does not have the dataset's columns
+    """
+    return _columns(table)
 
 
 def _columns(table: Any) -> OutcomeColumns:
