@@ -36,6 +36,7 @@ import json
 import os
 from pathlib import Path
 import struct
+import threading
 from typing import Any
 import zlib
 
@@ -150,17 +151,24 @@ def _encode(cases: Iterable[Case], name: str) -> tuple[bytearray, int]:
     return data, len(entries)
 
 
-def _read(path: Path) -> tuple[dict[str, Any], np.ndarray[Any, Any]]:
+def _read(path: Path) -> bytes:
     name = str(path)
     try:
         with open(path, 'rb') as handle:
-            data = handle.read()
+            return handle.read()
     except OSError as exc:
         raise FormatError(name, f'cannot read ({exc.strerror or exc})') from None
-    return _decode(data, name)
 
 
-def _decode(data: bytes | bytearray, name: str) -> tuple[dict[str, Any], np.ndarray[Any, Any]]:
+def _decode(data: bytes | bytearray, name: str) -> list[Case]:
+    """The cases of store bytes, every check made (module docstring).
+
+    The payload's checksum and the finite check of its values run in a thread while the
+    header is parsed and the cases are built (``zlib.crc32`` and numpy release the GIL:
+    about 45 ms of the 0.3 s of loading the default population on the 2-core machine);
+    no case is returned before both passed, and a payload that fails them is reported as
+    such whatever else is wrong.
+    """
     if len(data) < _PREFIX.size or not data.startswith(MAGIC):
         raise FormatError(name, 'not a case store (no fcw case-store magic bytes)')
     _, version, _, n_header, n_payload, crc_header, crc_payload = _PREFIX.unpack_from(data)
@@ -176,11 +184,39 @@ def _decode(data: bytes | bytearray, name: str) -> tuple[dict[str, Any], np.ndar
     if zlib.crc32(header) != crc_header:
         raise FormatError(name, 'corrupted case store: the header checksum (CRC-32) does '
                           'not match')
-    if zlib.crc32(payload) != crc_payload:
+    if n_payload % 8:   # (the checksum first, as for any other payload)
+        if zlib.crc32(payload) != crc_payload:
+            raise FormatError(name, 'corrupted case store: the payload checksum (CRC-32) '
+                              'does not match')
+        raise FormatError(name, 'corrupted case store: payload is not float64 values')
+    values = np.frombuffer(payload, dtype='<f8')
+    found: dict[str, Any] = {}
+
+    def check_payload() -> None:
+        found['crc'] = zlib.crc32(payload)
+        found['finite'] = bool(np.isfinite(values).all())
+
+    checker = threading.Thread(target=check_payload, name='case-store-check', daemon=True)
+    checker.start()
+    cases: list[Case] = []
+    problem: FormatError | None = None
+    try:
+        cases = _cases(_meta(header, name), values, name)
+    except FormatError as exc:
+        problem = exc
+    finally:
+        checker.join()
+    if found.get('crc') != crc_payload:
         raise FormatError(name, 'corrupted case store: the payload checksum (CRC-32) does '
                           'not match')
-    if n_payload % 8:
-        raise FormatError(name, 'corrupted case store: payload is not float64 values')
+    if not found.get('finite'):
+        raise FormatError(name, 'corrupted case store: a stored value is not finite')
+    if problem is not None:
+        raise problem
+    return cases
+
+
+def _meta(header: bytes | bytearray, name: str) -> dict[str, Any]:
     try:
         meta = json.loads(header)
     except (UnicodeDecodeError, json.JSONDecodeError) as exc:
@@ -188,8 +224,7 @@ def _decode(data: bytes | bytearray, name: str) -> tuple[dict[str, Any], np.ndar
     if not isinstance(meta, dict) or meta.get('format') != FORMAT or not isinstance(
             meta.get('cases'), list):
         raise FormatError(name, f'case store header is not {FORMAT}')
-    values = np.frombuffer(payload, dtype='<f8')
-    return meta, values
+    return meta
 
 
 def _case(entry: dict[str, Any], values: np.ndarray[Any, Any], name: str,
@@ -239,7 +274,7 @@ def load_store(path: str | os.PathLike[str], **options: Any) -> LoadResult:
     """
     del options
     name = str(path)
-    return LoadResult(cases=_cases(*_read(Path(path)), name), errors=[], source=name)
+    return LoadResult(cases=_decode(_read(Path(path)), name), errors=[], source=name)
 
 
 def decode_store(data: bytes | bytearray, name: str = 'cases') -> list[Case]:
@@ -249,12 +284,10 @@ def decode_store(data: bytes | bytearray, name: str = 'cases') -> list[Case]:
     :param name: names the bytes in an error
     :raises FormatError: not a store, another version, truncated, corrupted
     """
-    return _cases(*_decode(data, name), name)
+    return _decode(data, name)
 
 
 def _cases(meta: dict[str, Any], values: np.ndarray[Any, Any], name: str) -> list[Case]:
-    if not np.isfinite(values).all():
-        raise FormatError(name, 'corrupted case store: a stored value is not finite')
     return [_case(entry, values, name, i) for i, entry in enumerate(meta['cases'])]
 
 
