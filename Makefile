@@ -98,6 +98,12 @@ lint: setup
 	$(VENV)/bin/ruff check fcw_ros test bench tools examples
 	$(VENV)/bin/mypy fcw_ros
 
+# The benchmarks of the results file (bench/results/latest.json: every figure of the
+# performance tables of README.md and bench/README.md, each with its command, commit and
+# load average; run_bench.py prints how long each took, about 6 minutes in all on the idle
+# 2-core machine), then those tables written from it. The 10^7-simulation runs only when
+# asked (about 10 minutes more): `$(PY) bench/run_bench.py --only scale` then
+# `$(PY) bench/tables.py`. bench_codec.py (the message codec, printed only) last.
 bench: setup
 	$(PY) bench/run_bench.py
 	$(PY) bench/tables.py

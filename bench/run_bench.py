@@ -22,13 +22,25 @@ Figures (``--only`` picks some; the others keep their earlier entry, with its ow
 - ``startup``: ``bench/bench_startup.py`` (each executable's import);
 - ``memory``: ``bench/bench_core.py --population paper --workers 2``: the paper sweep in
   memory (``run_sweep``, no file), the rate the large runs are compared with;
-- ``scale``: ``bench/bench_scale.py --sims 10000000 --engines core dask --workers 2``
-  (about 10 minutes; only when asked: ``--only scale``);
+- ``models``: ``bench/bench_models.py --workers 2``: the paper profile, the lognormal
+  reaction (exact integration), the estimated TTC and the looming driver (deterministic and
+  Monte Carlo) on the core, loading excluded;
+- ``report``: ``bench/bench_report.py``: the ``report`` executable end to end, with and
+  without its intervals;
+- ``loading``: ``bench/bench_scale.py --loading``: the 2261 cases from the case store,
+  through ``read_cases``, and from gzip JSON Lines;
+- ``scale``: ``bench/bench_scale.py --sims 10000000 --engines core dask --workers 2``, with
+  ``memory`` measured again just before it (the rate it is compared with, in the same
+  window); about 10 minutes on an idle machine, so only when asked: ``--only scale``;
 - ``stream``: ``bench/bench_stream.py --no-grid --dds 0 --processes 5``: the closed-loop
   stream (issue 19) in one process on the 50-case sample and on the whole default population
   at one combination (about 1.2 million steps; the value is its steps/s), and the five nodes
   as separate processes on 5 sample cases (several minutes; only when asked:
   ``--only stream``).
+
+Each entry records how long its measurement took (``elapsed_s``); the run prints it per
+figure and in all (``make bench``: about 6 minutes on the idle 2-core machine without
+``scale`` and ``stream``).
 
     python bench/run_bench.py                     # every figure but scale, 3 runs each
     python bench/run_bench.py --only core graph --repeat 5
@@ -54,8 +66,8 @@ from typing import Any
 
 ROOT = Path(__file__).resolve().parents[1]
 RESULTS = ROOT / 'bench' / 'results' / 'latest.json'
-FIGURES = ('core', 'graph', 'core_cli', 'reference', 'bag', 'startup', 'memory', 'scale',
-           'stream')
+FIGURES = ('core', 'graph', 'core_cli', 'reference', 'bag', 'startup', 'memory', 'models',
+           'report', 'loading', 'scale', 'stream')
 DEFAULT = tuple(f for f in FIGURES if f not in ('scale', 'stream'))
 N_CASES = 2261
 
@@ -95,13 +107,20 @@ def compile_bytecode() -> None:
                    check=True, cwd=ROOT, stdout=subprocess.DEVNULL)
 
 
+#: when the measurement under way started (set by :func:`_load`, read by :func:`_entry`)
+_STARTED = [time.perf_counter()]
+
+
 def _load() -> float:
+    """The 1-minute load average, taken as a measurement starts."""
+    _STARTED[0] = time.perf_counter()
     return os.getloadavg()[0]
 
 
 def _entry(value: Any, command: str, load_before: float, **extra: Any) -> dict[str, Any]:
     return {'value': value, 'command': command, 'load_before': round(load_before, 2),
-            'load_after': round(_load(), 2), 'measured': _now(), **extra}
+            'load_after': round(os.getloadavg()[0], 2), 'measured': _now(),
+            'elapsed_s': round(time.perf_counter() - _STARTED[0], 1), **extra}
 
 
 def _now() -> str:
@@ -201,6 +220,27 @@ def measure(wanted: set[str], repeat: int) -> dict[str, Any]:
             figures['memory'] = _entry(core['core_sims_per_s'], _shown(argv), load,
                                        unit='sims/s', simulations=core['simulations'],
                                        wall_s=core['core_sweep_s'])
+        if 'models' in wanted:
+            argv = [sys.executable, 'bench/bench_models.py', '--workers', '2', '--only',
+                    *MODEL_RUNS]
+            load = _load()
+            models = _json_of(argv, tmp, 'models')
+            figures['models'] = _entry(models['paper']['seconds'], _shown(argv), load,
+                                       unit='s', **models)
+        if 'report' in wanted:
+            argv = [sys.executable, 'bench/bench_report.py', '--repeat',
+                    str(min(repeat, 2))]
+            load = _load()
+            report = _json_of(argv, tmp, 'report')
+            figures['report'] = _entry(report['report_s']['full']['min'], _shown(argv), load,
+                                       unit='s', **report)
+        if 'loading' in wanted:
+            argv = [sys.executable, 'bench/bench_scale.py', '--loading']
+            load = _load()
+            loading = _json_of(argv, tmp, 'loading')
+            figures['loading'] = _entry(
+                loading['seconds']['store (io.store.load_store)']['min'], _shown(argv), load,
+                unit='s', **loading)
         if 'scale' in wanted:
             argv = [sys.executable, 'bench/bench_scale.py', '--sims', '10000000', '--engines',
                     'core', 'dask', '--workers', '2']
@@ -216,6 +256,10 @@ def measure(wanted: set[str], repeat: int) -> dict[str, Any]:
             figures['stream'] = _entry(population['steps_per_s'], _shown(argv), load,
                                        unit='steps/s', parts=stream)
     return figures
+
+
+#: the runs of bench_models.py in the results file (its figures of README.md)
+MODEL_RUNS = ('paper', 'lognormal', 'estimated', 'looming', 'looming_mc')
 
 
 def _commit() -> dict[str, Any]:
@@ -256,16 +300,21 @@ def main(argv: list[str] | None = None) -> int:
     stamp = {**_commit(), 'date': _now(), 'machine': _machine()}
     figures = dict(old.get('figures', {}))
     compile_bytecode()
-    for key, entry in measure(set(args.only), args.repeat).items():
+    wanted = set(args.only) | ({'memory'} if 'scale' in args.only else set())
+    started = time.perf_counter()
+    for key, entry in measure(wanted, args.repeat).items():
         figures[key] = {**entry, **stamp}
+    total_s = time.perf_counter() - started
     args.results.parent.mkdir(parents=True, exist_ok=True)
     args.results.write_text(json.dumps({'figures': figures}, indent=2, sort_keys=True) + '\n')
-    for key in args.only:
+    for key in FIGURES:
         entry = figures.get(key)
-        if entry is not None:
+        if key in wanted and entry is not None:
+            took = f', took {entry["elapsed_s"]:.0f} s' if 'elapsed_s' in entry else ''
             print(f'{key}: {entry["value"]} {entry.get("unit", "")} (load {entry["load_before"]}'
-                  f' -> {entry["load_after"]}): {entry["command"]}')
-    print(f'written: {args.results}; python bench/tables.py updates the tables')
+                  f' -> {entry["load_after"]}{took}): {entry["command"]}')
+    print(f'written: {args.results} (measuring took {total_s / 60:.1f} min); '
+          'python bench/tables.py updates the tables')
     return 0
 
 

@@ -93,6 +93,43 @@ def _summary(figures: dict[str, Any]) -> list[str]:
         lines.append(_row('the paper sweep in memory (`run_sweep`, 2 workers, no file)',
                           f'{memory["value"]:,.0f} sims/s ({memory["simulations"]:,} in '
                           f'{memory["wall_s"]:.2f} s)', memory))
+    models = figures.get('models')
+    if models:
+        runs = [name for name in ('paper', 'lognormal', 'estimated', 'looming', 'looming_mc')
+                if name in models]
+        walls = ' / '.join(f'{models[n]["seconds"]:.2f}' for n in runs)
+        cpus = ' / '.join(f'{models[n]["cpu_s"]:.1f}' for n in runs)
+        notes = []
+        if 'lognormal' in models and 'bins_per_s' in models['lognormal']:
+            notes.append(f'{models["lognormal"]["bins_per_s"] / 1e6:.1f} M reaction bins/s')
+        if 'estimated_vs_paper' in models:
+            notes.append(f'estimated / paper {models["estimated_vs_paper"]:.2f}x')
+        names = {'paper': 'paper profile', 'lognormal': '`lognormal:0.9,0.4` exact (12 '
+                 'combinations)', 'estimated': 'estimated TTC', 'looming': 'looming driver '
+                 '(M11, 12 combinations)', 'looming_mc': 'looming, Monte Carlo N = 100'}
+        lines.append(_row(
+            'models on the core: ' + ' / '.join(names[n] for n in runs) + ', loading excluded',
+            f'{walls} s wall ({cpus} s CPU)' + (f', {", ".join(notes)}' if notes else ''),
+            models))
+    report = figures.get('report')
+    if report:
+        wall, cpu = report['report_s'], report['report_cpu_s']
+        boot = report['bootstrap_alone']
+        lines.append(_row(
+            f'`report` of the {report["outcome_rows"]:,} rows with 95 % intervals (B = '
+            f'{boot["replicates"]}), figures at 2x, end to end',
+            f'{wall["full"]["min"]:.1f} s wall (min of {report["repeat"]}; CPU '
+            f'{cpu["full"]["min"]:.1f} s); {wall["no intervals, 1x"]["min"]:.1f} s without '
+            'intervals at 1x', report))
+    loading = figures.get('loading')
+    if loading:
+        sec = loading['seconds']
+        lines.append(_row(
+            f'loading the {loading["n_cases"]} cases: case store / through `read_cases` / '
+            'gzip JSON Lines',
+            f'{sec["store (io.store.load_store)"]["min"]:.2f} s / '
+            f'{sec["store through read_cases"]["min"]:.2f} s / '
+            f'{sec["gzip JSON Lines (io.cases.load_cases)"]["min"]:.2f} s (min)', loading))
     scale = figures.get('scale')
     if scale:
         rate = memory['value'] if memory else None
