@@ -30,11 +30,10 @@ from fcw_ros.core.driver import (
     brake_command,
     brake_onsets,
     BrakeCommand,
-    driver_onset,
     NOT_DETECTED,
     REASONS,
 )
-from fcw_ros.core.fcw import warn, Warning, warning_times
+from fcw_ros.core.fcw import TIME_DECIMALS, warn, Warning, warning_times
 from fcw_ros.core.models.pipeline import (
     CaseWork,
     effective_decel,
@@ -218,11 +217,14 @@ def _paper_rows(case: Case, grid: ParamGrid) -> list[PaperRow]:
     driver: list[float] = []
     triggers = [float(trigger) for trigger in grid.triggers_s]   # as warn_many gives them
     series = sensor_series(case, base, grid.fovs_deg, window)
+    reactions = grid.reactions_s
     for fov, times in zip(grid.fovs_deg, warning_times(t, series, triggers), strict=True):
         for trigger, warning_time in zip(triggers, times, strict=True):
-            for reaction in grid.reactions_s:
-                plan.append((fov, trigger, warning_time, reaction))
-                driver.append(driver_onset(warning_time, reaction))
+            plan.extend((fov, trigger, warning_time, reaction) for reaction in reactions)
+            # driver_onset, inlined (once per simulation)
+            driver.extend([math.nan] * len(reactions) if warning_time is None else
+                          [round(warning_time + reaction, TIME_DECIMALS)
+                           for reaction in reactions])
     decel = effective_decel(case, base)
     found = brake_onsets(case, np.array(driver), None, NOT_DETECTED, decel=decel)
     onsets = found.onsets.tolist()
@@ -235,9 +237,14 @@ def _paper_rows(case: Case, grid: ParamGrid) -> list[PaperRow]:
         outcomes = CaseKinematics.of(case).braking_outcomes(distinct, decel)
         by_onset = dict(zip(distinct, outcomes, strict=True))
     rows: list[PaperRow] = []
+    without: dict[int, Outcome] = {}   # the no-effect outcome of each reason (one per case)
     for (fov, trigger, warning_time, reaction), onset, runs, reason in zip(
             plan, onsets, live, reasons, strict=True):
-        outcome = by_onset[onset] if runs else no_effect(REASONS[reason], v_orig)
+        if runs:
+            outcome = by_onset[onset]
+        else:
+            outcome = without.get(reason) or without.setdefault(
+                reason, no_effect(REASONS[reason], v_orig))
         rows.append((float(fov), trigger, reaction, outcome.outcome,
                      outcome.reason, warning_time,
                      None if math.isnan(onset) else onset, outcome.original_impact_speed_mps,
