@@ -50,7 +50,7 @@ from numpy.typing import NDArray
 from fcw_ros.core.case import Case
 
 __all__ = ['LIMITS', 'LoadWarning', 'NEGATIVE_SPEED_TOL_MPS', 'PlausibilityWarning',
-           'case_warnings', 'clip_small_negative', 'collecting', 'note']
+           'case_warnings', 'clip_small_negative', 'collecting', 'note', 'surely_plausible']
 
 NEGATIVE_SPEED_TOL_MPS = 0.05
 
@@ -144,6 +144,18 @@ def _range_message(name: str, value: float, low: float, high: float, unit: str) 
     if low <= value <= high:
         return None
     return f'{name} {value:g} {unit} is outside {low:g} - {high:g} {unit}'
+
+
+def surely_plausible(case: Case) -> bool:
+    """True when :func:`case_warnings` of the case is empty, for sure: every box size and
+    top speed within the limits of its kind (the usual case, decided with fewer steps)."""
+    vru = str(getattr(case, 'vru_type', 'cyclist'))
+    for kind, agent in ((vru if vru in LIMITS else 'cyclist', case.cyclist), ('car', case.car)):
+        (l_low, l_high), (w_low, w_high), v_max = LIMITS[kind]
+        if not (l_low <= agent.length <= l_high and w_low <= agent.width <= w_high
+                and float(agent.track.speed.max()) <= v_max):
+            return False
+    return True
 
 
 def case_warnings(case: Case, *, source: str = '') -> list[LoadWarning]:

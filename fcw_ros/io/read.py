@@ -40,7 +40,7 @@ import zlib
 from fcw_ros.core.conflict import contact_problems
 from fcw_ros.core.errors import CaseError, FcwError, FormatError
 from fcw_ros.io.cases import CaseFormatError, LoadResult
-from fcw_ros.io.plausibility import case_warnings, collecting, LoadWarning
+from fcw_ros.io.plausibility import case_warnings, collecting, LoadWarning, surely_plausible
 
 __all__ = ['ReadResult', 'SOURCE_KINDS', 'add_reader_arguments', 'group_errors', 'read_cases',
            'reader_options', 'sniff']
@@ -385,7 +385,7 @@ def read_cases(source: str | os.PathLike[str], *, kind: str | None = None,
             errors.append(problem)
             continue
         result.cases.append(case)
-        if warn:
+        if warn and not surely_plausible(case):
             result.warnings.extend(case_warnings(case, source=str(path)))
     result.errors = group_errors(errors)
     return result
