@@ -761,8 +761,9 @@ def _summarize_columns(columns: OutcomeColumns, curves: Sequence[RiskCurve],
 class RunningSummary:
     """:func:`summarize` of outcome rows given part by part, without holding them.
 
-    Rows ``not_evaluated`` are left out, as by :func:`summarize`. Each part (:class:`~fcw_ros.core.columns.OutcomeColumns`) is checked as
-    :func:`summarize` checks its records (an unknown outcome, a case twice in one
+    Rows ``not_evaluated`` are left out, as by :func:`summarize`. Each part
+    (:class:`~fcw_ros.core.columns.OutcomeColumns`) is checked as :func:`summarize` checks
+    its records (an unknown outcome, a case twice in one
     combination), and its weighted sums are added exactly per combination, scenario,
     road-user group and outcome (:class:`~fcw_ros.core.exact_sums.ExactSums`): the rows
     are those of :func:`summarize` of every row at once, byte for byte, whatever the

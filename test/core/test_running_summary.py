@@ -7,6 +7,7 @@ records, never with numbers of their own."""
 from __future__ import annotations
 
 from dataclasses import replace
+import itertools
 import math
 from pathlib import Path
 
@@ -67,7 +68,7 @@ def _parts(columns: OutcomeColumns, case_bounds: list[int]) -> list[OutcomeColum
     starts = [i for i, case_id in enumerate(ids) if i == 0 or ids[i - 1] != case_id]
     starts.append(len(ids))
     return [columns.take(np.arange(starts[a], starts[b]))
-            for a, b in zip(case_bounds[:-1], case_bounds[1:], strict=True) if a < b]
+            for a, b in itertools.pairwise(case_bounds) if a < b]
 
 
 @pytest.mark.parametrize('sets', [[], ['driver.reaction=normal:1.0,0.3', 'system=fcw+aeb']])
