@@ -11,11 +11,11 @@ machine (one single-threaded worker process per core, or ``--workers N``); with
 The cases go out in chunks of ``chunk_cases`` (one task per chunk, at most
 ``max_in_flight`` chunks submitted at a time, so the client's memory stays bounded), each
 chunk as the bytes of a case store (:func:`fcw_ros.io.store.encode_store`: the scheduler
-passes bytes on without rebuilding Case objects). Each task runs
-:func:`fcw_ros.core.evaluate.run_sweep` on its chunk in one worker and sends back an
-Arrow table of the records when the sink writes Parquet
-(:func:`fcw_ros.io.results.records_table`: the columns are built in the workers, the
-client only writes them), else plain row tuples. Results come straight from the workers
+passes bytes on without rebuilding Case objects). Each task evaluates its chunk in one
+worker (:func:`evaluate_chunk`) and sends back the records as
+:class:`~fcw_ros.core.columns.OutcomeColumns` with what the writer takes of them made
+there too (the sink's ``prepare``: the text of outcomes.csv, or the Arrow table of the
+Parquet dataset), so the client only writes them. Results come straight from the workers
 (``direct_to_workers`` on a LocalCluster) and are streamed back with ``as_completed``:
 each chunk's records go to the sink as soon as the chunks before it are there (the file
 stays in case order), and the progress bar counts finished chunks. A worker that dies
@@ -40,7 +40,7 @@ import uuid
 from fcw_ros.core.case import Case
 from fcw_ros.core.columns import OutcomeColumns
 from fcw_ros.core.errors import FormatError, ParameterError
-from fcw_ros.core.evaluate import tuned_gc
+from fcw_ros.core.evaluate import Prepare, tuned_gc
 from fcw_ros.core.params import ParamGrid
 from fcw_ros.engines.base import EngineResult, Job, ProgressFn, RecordSink, StopFn
 from fcw_ros.io.store import encode_store
@@ -64,16 +64,17 @@ def chunk_size(n_cases: int, n_workers: int) -> int:
 
 
 def evaluate_chunk(cases: bytes | bytearray | Sequence[Case], grid: ParamGrid,
-                   table_keys: Sequence[str] | None = None) -> Any:
+                   prepare: Prepare | None = None) -> OutcomeColumns:
     """One task: the grid over a chunk of cases.
 
     :param cases: the cases, or the bytes of a case store holding them
         (:func:`fcw_ros.io.store.encode_store`: plain bytes pass through the scheduler
         without being unpickled and pickled again as Case objects would be)
-    :param table_keys: None: the records as :class:`~fcw_ros.core.columns.OutcomeColumns`
-        (numpy arrays: cheap to send back); else the grid keys of an Arrow table of the records
-        (:func:`fcw_ros.io.results.records_table`), built here in the worker so that the
-        client only writes it
+    :param prepare: what the writer takes of the rows, made here in the worker and kept in
+        the columns returned (the sink's ``prepare``: the text of outcomes.csv, the Arrow
+        table of the Parquet dataset; :meth:`~fcw_ros.core.columns.OutcomeColumns.prepared`),
+        so that the client only writes
+    :returns: the records as :class:`~fcw_ros.core.columns.OutcomeColumns`
     """
     from fcw_ros.core.evaluate import evaluate_cases_columns  # noqa: PLC0415
 
@@ -82,11 +83,9 @@ def evaluate_chunk(cases: bytes | bytearray | Sequence[Case], grid: ParamGrid,
 
         cases = decode_store(cases, 'a chunk of cases')
     records = evaluate_cases_columns(cases, grid)
-    if table_keys is None:
-        return records
-    from fcw_ros.io.results import records_table  # noqa: PLC0415
-
-    return records_table(records, table_keys)
+    if prepare is not None:
+        prepare(records)
+    return records
 
 
 @dataclass
@@ -138,7 +137,7 @@ class DaskEngine:
         cases = job.cases
         client, cluster = self._client()
         keep = job.keep_records
-        table_keys = None if keep else getattr(sink, 'table_keys', None)
+        prepare = getattr(sink, 'prepare', None)
         parts: list[OutcomeColumns] = []
         finished: set[str] = set()
         interrupted = False
@@ -166,8 +165,7 @@ class DaskEngine:
                         payload: bytearray | list[Case] = encode_store(chunk)
                     except FormatError:     # a field JSON cannot hold (a NaN in meta, say):
                         payload = list(chunk)   # the Case objects, pickled
-                    future = client.submit(evaluate_chunk, payload, job.grid,
-                                           table_keys,
+                    future = client.submit(evaluate_chunk, payload, job.grid, prepare,
                                            key=f'fcw-chunk-{token}-{next_chunk}',
                                            retries=self.retries, pure=False)
                     futures[future] = next_chunk
@@ -176,14 +174,11 @@ class DaskEngine:
 
             def deliver(index: int) -> None:
                 ids = chunk_ids.pop(index)
-                if table_keys is not None:      # an Arrow table, straight to the writer
-                    sink.write_table(arrived.pop(index), ids)  # type: ignore[union-attr]
-                else:
-                    chunk = arrived.pop(index)
-                    if sink is not None and len(chunk):
-                        sink.write(chunk)
-                    if keep:
-                        parts.append(chunk)
+                chunk = arrived.pop(index)
+                if sink is not None and len(chunk):
+                    sink.write(chunk)     # its text or table made by the worker (prepare)
+                if keep:
+                    parts.append(chunk)
                 finished.update(ids)
 
             with tuned_gc():
