@@ -70,6 +70,8 @@ FIGURES = ('core', 'graph', 'core_cli', 'reference', 'bag', 'startup', 'memory',
            'report', 'loading', 'scale', 'stream')
 DEFAULT = tuple(f for f in FIGURES if f not in ('scale', 'stream'))
 N_CASES = 2261
+#: simulations of the scale figure (issue 21: 10^7)
+SCALE_SIMS = 10_000_000
 
 
 def _env() -> dict[str, str]:
@@ -179,7 +181,7 @@ def _json_of(argv: list[str], tmp: Path, name: str) -> dict[str, Any]:
     return json.loads(target.read_text())  # type: ignore[no-any-return]
 
 
-def measure(wanted: set[str], repeat: int) -> dict[str, Any]:
+def measure(wanted: set[str], repeat: int, scale_sims: int = SCALE_SIMS) -> dict[str, Any]:
     """The wanted figures (see the module docstring)."""
     figures: dict[str, Any] = {}
     with tempfile.TemporaryDirectory() as name:
@@ -242,8 +244,8 @@ def measure(wanted: set[str], repeat: int) -> dict[str, Any]:
                 loading['seconds']['store (io.store.load_store)']['min'], _shown(argv), load,
                 unit='s', **loading)
         if 'scale' in wanted:
-            argv = [sys.executable, 'bench/bench_scale.py', '--sims', '10000000', '--engines',
-                    'core', 'dask', '--workers', '2']
+            argv = [sys.executable, 'bench/bench_scale.py', '--sims', str(scale_sims),
+                    '--engines', 'core', 'dask', '--workers', '2']
             load = _load()
             scale = _json_of(argv, tmp, 'scale')
             figures['scale'] = _entry(None, _shown(argv), load, unit='', runs=scale)
@@ -293,6 +295,9 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument('--only', nargs='+', choices=FIGURES, default=list(DEFAULT),
                         help='figures to measure (default: all but scale and stream)')
     parser.add_argument('--repeat', type=int, default=3, help='runs per figure (default 3)')
+    parser.add_argument('--scale-sims', type=int, default=SCALE_SIMS,
+                        help='simulations of the scale figure (default 10^7; e.g. 1000000 '
+                             'for a quicker check, recorded as such)')
     parser.add_argument('--results', type=Path, default=RESULTS,
                         help='results file (default: bench/results/latest.json)')
     args = parser.parse_args(argv)
@@ -302,7 +307,7 @@ def main(argv: list[str] | None = None) -> int:
     compile_bytecode()
     wanted = set(args.only) | ({'memory'} if 'scale' in args.only else set())
     started = time.perf_counter()
-    for key, entry in measure(wanted, args.repeat).items():
+    for key, entry in measure(wanted, args.repeat, args.scale_sims).items():
         figures[key] = {**entry, **stamp}
     total_s = time.perf_counter() - started
     args.results.parent.mkdir(parents=True, exist_ok=True)

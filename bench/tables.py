@@ -137,7 +137,7 @@ def _summary(figures: dict[str, Any]) -> list[str]:
                  + (f' ({100 * r["sims_per_s"] / rate:.0f} % of the in-memory rate)'
                     if rate else '')
                  + f', peak RSS {r["peak_tree_rss_mib"]:,.0f} MiB' for r in scale['runs']]
-        lines.append(_row('10^7 simulations, Parquet, 2 workers, end to end',
+        lines.append(_row(f'{_sims(scale)} simulations, Parquet, 2 workers, end to end',
                           '; '.join(parts) or 'see the results file', scale))
     stream = figures.get('stream')
     if stream:
@@ -154,6 +154,13 @@ def _summary(figures: dict[str, Any]) -> list[str]:
             + (f'; five separate processes ({procs["cases"]} cases) {procs["steps_per_s"]} '
                'steps/s' if procs else ''), stream))
     return lines
+
+
+def _sims(scale: dict[str, Any]) -> str:
+    """10^7 (issue 21's size) or the number the scale runs had."""
+    sims = {int(r['sims']) for r in scale['runs']}
+    return '10^7' if sims and all(10_000_000 <= n < 10_100_000 for n in sims) else (
+        ' / '.join(f'{n:,}' for n in sorted(sims)) or '?')
 
 
 def _startup(figures: dict[str, Any]) -> list[str]:
@@ -212,7 +219,7 @@ def _targets(figures: dict[str, Any]) -> list[str]:
     if scale and memory:
         for run in scale['runs']:
             share = run['sims_per_s'] / memory['value']
-            add(f'10^7 simulations, Parquet, 2 workers, {run["engine"]}: >= 80 % of the '
+            add(f'{_sims(scale)} simulations, Parquet, 2 workers, {run["engine"]}: >= 80 % of the '
                 'in-memory rate, peak < 2 GB', f'{100 * share:.0f} %, '
                 f'{run["peak_tree_rss_mib"]:,.0f} MiB', share >= 0.8
                 and run['peak_tree_rss_mib'] < 2048, scale)
