@@ -68,7 +68,13 @@ def main(argv: list[str] | None = None) -> int:
             case.case_id, case.t, p['series'], range_m=50.0, mount_x=1.0, mount_y=0.0,
             visibility='centre'),
         'Warnings': lambda: mod.encode_warnings(case.case_id, p['warnings']),
-        'BrakeCommands': lambda: mod.encode_brake_commands(case.case_id, p['commands']),
+        'BrakeCommands': lambda: mod.encode_brake_command_columns(
+            case.case_id, fov_deg=[fov for fov, _, _ in p['commands']],
+            trigger_ttc_s=[trigger for _, trigger, _ in p['commands']],
+            reaction_s=[c.reaction_s for _, _, c in p['commands']],
+            brake_time=[c.brake_time_s for _, _, c in p['commands']],
+            deceleration=[c.decel_mps2 for _, _, c in p['commands']],
+            reason=[c.reason for _, _, c in p['commands']]),
         'Outcomes': lambda: mod.encode_outcomes(case.case_id, case.scenario, case.weight,
                                                 p['records']),
     }

@@ -51,7 +51,6 @@ __all__ = [
     'ScenarioDecoder',
     'Stamp',
     'brake_command_columns_fields',
-    'brake_commands_fields',
     'brake_commands_from_msg',
     'decode_brake_commands',
     'decode_detections',
@@ -62,7 +61,6 @@ __all__ = [
     'detections_fields',
     'detections_from_msg',
     'encode_brake_command_columns',
-    'encode_brake_commands',
     'encode_detections',
     'encode_outcomes',
     'encode_scenario',
@@ -589,45 +587,6 @@ _BRAKE_COLUMNS = ('fov_deg', 'trigger_ttc_s', 'reaction_s', 'has_brake_time', 'b
                   'deceleration', 'applies', 'reason')
 
 
-def brake_commands_fields(case_id: str,
-                          commands: Sequence[tuple[float, float, BrakeCommand]], *,
-                          warning_time: Sequence[float | None] | None = None,
-                          probability: Sequence[float] | None = None,
-                          brake_source: Sequence[str] | None = None,
-                          reaction_model: Sequence[str] | None = None,
-                          jerk: Sequence[float | None] | None = None,
-                          initial_deceleration: Sequence[float] | None = None,
-                          grid_keys: Sequence[str] = (),
-                          grid_values: Sequence[Sequence[str]] | None = None,
-                          stamp: Any = None, frame_id: str = 'map') -> dict[str, Any]:
-    """The fields of the ``fcw_msgs/BrakeCommands`` table of one case.
-
-    :param case_id: the case
-    :param commands: ``(fov_deg, trigger_ttc_s, command)`` in grid order
-    :param warning_time: per entry, the warning time (s) or None; not given: both warning
-        columns empty (the evaluator then takes the times of the Warnings)
-    :param probability: per entry (default 1)
-    :param brake_source: per entry (default ``'driver'`` where there is a brake time)
-    :param reaction_model: per entry (default ``'fixed'``)
-    :param jerk: per entry, None for ideal braking or the ramp's jerk (m/s^3)
-    :param initial_deceleration: per entry (m/s^2, default 0)
-    :param grid_keys: names of the grid axes the entries carry
-    :param grid_values: one row of ``len(grid_keys)`` texts per entry
-    :param stamp: header time, or None
-    :param frame_id: header frame
-    """
-    return brake_command_columns_fields(
-        case_id, fov_deg=[fov for fov, _, _ in commands],
-        trigger_ttc_s=[trigger for _, trigger, _ in commands],
-        reaction_s=[c.reaction_s for _, _, c in commands],
-        brake_time=[c.brake_time_s for _, _, c in commands],
-        deceleration=[c.decel_mps2 for _, _, c in commands],
-        reason=[c.reason for _, _, c in commands], warning_time=warning_time,
-        probability=probability, brake_source=brake_source, reaction_model=reaction_model,
-        jerk=jerk, initial_deceleration=initial_deceleration, grid_keys=grid_keys,
-        grid_values=grid_values, stamp=stamp, frame_id=frame_id)
-
-
 def brake_command_columns_fields(
         case_id: str, *, fov_deg: Sequence[float], trigger_ttc_s: Sequence[float],
         reaction_s: Sequence[float], brake_time: Sequence[float | None],
@@ -640,9 +599,23 @@ def brake_command_columns_fields(
         initial_deceleration: Sequence[float] | None = None,
         grid_keys: Sequence[str] = (), grid_values: Sequence[Sequence[str]] | None = None,
         stamp: Any = None, frame_id: str = 'map') -> dict[str, Any]:
-    """:func:`brake_commands_fields` from one column per command field (the entries'
-    FOV, trigger, reaction time, brake onset or None, deceleration and reason, in grid
-    order): the driver_model node builds its table column by column.
+    """The fields of the ``fcw_msgs/BrakeCommands`` table of one case, one column per
+    command field (the entries' FOV, trigger, reaction time, brake onset or None,
+    deceleration and reason, in grid order): the driver_model node builds its table column
+    by column.
+
+    :param case_id: the case
+    :param warning_time: per entry, the warning time (s) or None; not given: both warning
+        columns empty (the evaluator then takes the times of the Warnings)
+    :param probability: per entry (default 1)
+    :param brake_source: per entry (default ``'driver'`` where there is a brake time)
+    :param reaction_model: per entry (default ``'fixed'``)
+    :param jerk: per entry, None for ideal braking or the ramp's jerk (m/s^3)
+    :param initial_deceleration: per entry (m/s^2, default 0)
+    :param grid_keys: names of the grid axes the entries carry
+    :param grid_values: one row of ``len(grid_keys)`` texts per entry
+    :param stamp: header time, or None
+    :param frame_id: header frame
 
     :raises ValueError: when a column's length differs from ``fov_deg``'s
     """
@@ -836,7 +809,6 @@ def _serialised(type_name: str, producer: Callable[P, dict[str, Any]]) -> Callab
 encode_scenario = _serialised('Scenario', scenario_fields)
 encode_detections = _serialised('Detections', detections_fields)
 encode_warnings = _serialised('Warnings', warnings_fields)
-encode_brake_commands = _serialised('BrakeCommands', brake_commands_fields)
 encode_brake_command_columns = _serialised('BrakeCommands', brake_command_columns_fields)
 encode_outcomes = _serialised('Outcomes', outcomes_fields)
 

@@ -19,6 +19,7 @@ from fcw_ros.core.driver import BrakeCommand
 from fcw_ros.core.evaluate import OutcomeRecord
 from fcw_ros.core.fcw import Warning
 from fcw_ros.core.sensor import Detections
+from fcw_ros.io.messages import encode_brake_command_columns
 
 FloatArray = NDArray[np.float64]
 
@@ -164,6 +165,22 @@ def _flat_rows(grid_keys: Sequence[str], rows: Sequence[Sequence[str]] | None,
     return [str(value) for row in rows for value in row]
 
 
+def encode_brake_commands(case_id: str,
+                          commands: Sequence[tuple[float, float, BrakeCommand]],
+                          **columns: Any) -> bytes:
+    """The serialised ``fcw_msgs/BrakeCommands`` of ``(fov_deg, trigger_ttc_s, command)``
+    entries, by the package's codec
+    (:func:`~fcw_ros.io.messages.encode_brake_command_columns`, the columns the
+    driver_model node builds); ``columns``: its optional columns (warning_time, ...)."""
+    return encode_brake_command_columns(
+        case_id, fov_deg=[fov for fov, _, _ in commands],
+        trigger_ttc_s=[trigger for _, trigger, _ in commands],
+        reaction_s=[c.reaction_s for _, _, c in commands],
+        brake_time=[c.brake_time_s for _, _, c in commands],
+        deceleration=[c.decel_mps2 for _, _, c in commands],
+        reason=[c.reason for _, _, c in commands], **columns)
+
+
 def brake_commands_to_msg(case_id: str,
                           commands: Sequence[tuple[float, float, BrakeCommand]], *,
                           warning_time: Sequence[float | None] | None = None,
@@ -176,7 +193,7 @@ def brake_commands_to_msg(case_id: str,
                           grid_values: Sequence[Sequence[str]] | None = None,
                           stamp: Any = None, frame_id: str = 'map') -> fcw_msg.BrakeCommands:
     """The ``fcw_msgs/BrakeCommands`` table
-    (the fields of :func:`~fcw_ros.io.messages.brake_commands_fields`)."""
+    (the fields of :func:`encode_brake_commands`)."""
     n = len(commands)
     warned = list(warning_time) if warning_time is not None else []   # not given: empty
     jerks = list(jerk) if jerk is not None else [None] * n

@@ -67,7 +67,7 @@ BUILDERS: dict[str, tuple[Any, Callable[..., Any], Callable[..., bytes]]] = {
     'BrakeCommands': (
         fm.BrakeCommands,
         lambda c, p: builders.brake_commands_to_msg(c.case_id, p['commands'], stamp=TIME),
-        lambda c, p: conv.encode_brake_commands(c.case_id, p['commands'], stamp=STAMP)),
+        lambda c, p: builders.encode_brake_commands(c.case_id, p['commands'], stamp=STAMP)),
     'Outcomes': (
         fm.Outcomes,
         lambda c, p: builders.outcomes_to_msg(c.case_id, c.scenario, c.weight, p['records'],
@@ -153,7 +153,7 @@ BUILDERS.update({
         fm.BrakeCommands,
         lambda c, p: builders.brake_commands_to_msg(c.case_id, p['commands'], stamp=TIME,
                                                 **_command_columns(p)),
-        lambda c, p: conv.encode_brake_commands(c.case_id, p['commands'], stamp=STAMP,
+        lambda c, p: builders.encode_brake_commands(c.case_id, p['commands'], stamp=STAMP,
                                                **_command_columns(p))),
     'Outcomes+models': (
         fm.Outcomes,
@@ -260,7 +260,7 @@ def test_model_fields_survive_the_round_trip() -> None:
     """The SPEC-models columns read back: grid rows per entry, the scenario's case fields."""
     case = CASES[4]
     parts = _parts(case)
-    commands = conv.decode_brake_commands(conv.encode_brake_commands(
+    commands = conv.decode_brake_commands(builders.encode_brake_commands(
         case.case_id, parts['commands'], **_command_columns(parts)))
     expected = _command_columns(parts)
     assert conv.grid_rows(commands) == expected['grid_values']

@@ -290,16 +290,11 @@ class EvaluatorProcess:
         self.runs = 0
 
     def _on_scenario(self, raw: bytes) -> None:
-        from fcw_ros.core.errors import CaseError  # noqa: PLC0415
-        from fcw_ros.io.messages import decode_scenario, scenario_to_case  # noqa: PLC0415
-
-        msg = decode_scenario(raw)
-        try:
-            case = scenario_to_case(msg, source=tp.SCENARIO)
-        except CaseError as exc:
-            self.report(f'evaluator: {exc}')
+        got = tp.scenario_case(raw, self.report, 'evaluator')
+        if got is None:
             return
-        self.evaluator.begin(CaseWork(case), self.settings.config, tp.ns_of(msg.header.stamp),
+        case, stamp_ns = got
+        self.evaluator.begin(CaseWork(case), self.settings.config, stamp_ns,
                              reaction_s=self.settings.reaction_s)
         self._row_sent = False
         self.runs += 1

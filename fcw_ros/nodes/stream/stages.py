@@ -249,16 +249,10 @@ class _Stage:
     _scenarios = False
 
     def _on_scenario(self, raw: bytes) -> None:
-        from fcw_ros.core.errors import CaseError  # noqa: PLC0415
-        from fcw_ros.io.messages import decode_scenario, scenario_to_case  # noqa: PLC0415
-
-        msg = decode_scenario(raw)
-        try:
-            case = scenario_to_case(msg, source=tp.SCENARIO)
-        except CaseError as exc:
-            self.report(f'{self.name}: {exc}')
+        got = tp.scenario_case(raw, self.report, self.name)
+        if got is None:
             return
-        self._case = (case, tp.ns_of(msg.header.stamp))
+        self._case = got
         self._start()
 
     def _on_occluders(self, msg: Any) -> None:

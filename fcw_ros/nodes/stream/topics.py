@@ -10,16 +10,20 @@ id; a stage answers a step with the stamp of the step.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 import math
-from typing import Any
+from typing import Any, TYPE_CHECKING
 
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+
+if TYPE_CHECKING:
+    from fcw_ros.core.case import Case
 
 __all__ = ['ANSWER_TOPICS', 'BRAKE_REQUEST', 'CLOCK', 'DETECTIONS', 'EGO', 'EGO_FOOTPRINT',
            'EVALUATOR', 'EXTERNAL', 'FCW_STATE', 'GROUND_TRUTH_TTC', 'MARKERS', 'OBJECTS',
            'OCCLUDERS', 'OUTCOME', 'PROCESS_TOPICS', 'SCENARIO', 'STAGES', 'STEP_NS',
-           'STREAM_QOS_DEPTH', 'STREAM_TOPICS', 'latched_qos', 'ns_of', 'set_stamp', 'step_qos',
-           'yaw_of']
+           'STREAM_QOS_DEPTH', 'STREAM_TOPICS', 'latched_qos', 'ns_of', 'scenario_case',
+           'set_stamp', 'step_qos', 'yaw_of']
 
 CLOCK = '/clock'
 EGO = '/fcw/stream/ego'
@@ -97,6 +101,23 @@ def set_stamp(header_stamp: Any, stamp_ns: int) -> None:
 def ns_of(stamp: Any) -> int:
     """Nanoseconds of a ``builtin_interfaces/Time``."""
     return int(stamp.sec) * 1_000_000_000 + int(stamp.nanosec)
+
+
+def scenario_case(raw: bytes, report: Callable[[str], None], who: str
+                  ) -> tuple[Case, int] | None:
+    """The case of a serialised ``fcw_msgs/Scenario`` of :data:`SCENARIO` (one run's case,
+    sent once per run to the stages in other processes) and its stamp (ns); None when the
+    message holds no valid case, reported as ``who: the error`` naming case and field."""
+    from fcw_ros.core.errors import CaseError  # noqa: PLC0415
+    from fcw_ros.io.messages import decode_scenario, scenario_to_case  # noqa: PLC0415
+
+    msg = decode_scenario(raw)
+    try:
+        case = scenario_to_case(msg, source=SCENARIO)
+    except CaseError as exc:
+        report(f'{who}: {exc}')
+        return None
+    return case, ns_of(msg.header.stamp)
 
 
 def yaw_of(orientation: Any) -> float:
