@@ -92,6 +92,20 @@ def _cpu_of(pids: list[int]) -> float:
     return total / ticks
 
 
+def _stop(nodes: list[subprocess.Popen[str]]) -> None:
+    """End the node processes: SIGTERM (which they take as SIGINT; a process a shell started
+    in the background, as ``cmd &`` in a script, inherits SIGINT ignored and keeps it so, as
+    POSIX intends), SIGKILL for one still running 30 s later."""
+    for node in nodes:
+        node.send_signal(signal.SIGTERM)
+    for node in nodes:
+        try:
+            node.communicate(timeout=30)
+        except subprocess.TimeoutExpired:
+            node.kill()
+            node.communicate()
+
+
 def _processes(cases: list[Any]) -> dict[str, Any]:
     """The five nodes as separate processes: four ``stream_node`` processes at ONE's grid
     point, this process the player (``--external sensor,fcw,driver_model,evaluator``)."""
@@ -114,10 +128,7 @@ def _processes(cases: list[Any]) -> dict[str, Any]:
         cpu, wall = time.process_time() - cpu0, time.perf_counter() - wall0
         nodes_cpu = _cpu_of(pids) - nodes0
     finally:
-        for node in nodes:
-            node.send_signal(signal.SIGINT)
-        for node in nodes:
-            node.communicate(timeout=60)
+        _stop(nodes)
     return {'cases': len(cases), 'combinations': 1, 'steps': result.steps,
             'wall_s': round(wall, 2), 'player_cpu_s': round(cpu, 2),
             'nodes_cpu_s': round(nodes_cpu, 2), 'steps_per_s': round(result.steps / wall),

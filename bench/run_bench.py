@@ -136,6 +136,12 @@ def _sweep(out: Path, *args: str) -> list[str]:
 def measure_sweeps(repeat: int, tmp: Path, wanted: set[str]) -> dict[str, Any]:
     """core and graph end to end, in pairs; core_cli on the same cases."""
     out: dict[str, Any] = {}
+    from fcw_ros.app.loading import load_data  # noqa: PLC0415
+
+    # the default population is generated and cached on first use (~/.cache/fcw_ros):
+    # built before anything is timed, as every run after a user's first one finds it (on a
+    # fresh machine the first core run of a pair otherwise paid about 15 s for it)
+    store = load_data(None, None).path
     core_cmd = _sweep(tmp / 'core', '--engine', 'core', '--workers', '2')
     graph_cmd = _sweep(tmp / 'graph')
     load = _load()
@@ -161,9 +167,6 @@ def measure_sweeps(repeat: int, tmp: Path, wanted: set[str]) -> dict[str, Any]:
                               ratio_of_minima=best_graph[0] / best[0],
                               bag_bytes=sum(p.stat().st_size for p in bag.glob('*.mcap')))
     if 'core_cli' in wanted:
-        from fcw_ros.app.loading import load_data  # noqa: PLC0415
-
-        store = load_data(None, None).path
         cli_cmd = [sys.executable, '-m', 'fcw_ros.core', '--cases', str(store), '--out',
                    str(tmp / 'cli'), '--workers', '2', '--quiet']
         load = _load()

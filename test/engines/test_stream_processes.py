@@ -37,9 +37,11 @@ def _node(stage: str, point: dict[str, str], env: dict[str, str]) -> subprocess.
 
 
 def _stop(procs: list[subprocess.Popen[str]]) -> list[str]:
+    # SIGTERM, which the nodes take as SIGINT: under a runner a shell started in the
+    # background (``make test &`` in a script) the children inherit SIGINT ignored
     for proc in procs:
         if proc.poll() is None:
-            proc.send_signal(signal.SIGINT)
+            proc.send_signal(signal.SIGTERM)
     return [proc.communicate(timeout=30)[0] for proc in procs]
 
 
