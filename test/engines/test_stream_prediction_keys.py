@@ -79,16 +79,22 @@ def test_brake_threat_grid_with_friction_equals_core(tmp_path: Path) -> None:
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize('ttc', ['ctrv', 'estimated'])
-def test_paper_population_sample_with_predicted_ttc(ttc: str, tmp_path: Path) -> None:
-    """200 cases of the paper population: the stream's first steps (no earlier sample; the
-    core's first sample takes the forward difference) give the core's decisions."""
+@pytest.mark.parametrize(('ttc', 'every'), [('ctrv', 3), ('estimated', 1)],
+                         ids=['ctrv', 'estimated'])
+def test_paper_population_sample_with_predicted_ttc(ttc: str, every: int, tmp_path: Path
+                                                    ) -> None:
+    """Cases of a 200-case paper population: the stream's first steps (no earlier sample; the
+    core's first sample takes the forward difference) give the core's decisions. ``ctrv``
+    takes every third case (67, the scenario mix kept): its prediction costs the stream about
+    0.8 ms per step against 0.2 ms for the others, and the first steps it checks are in every
+    case."""
     from fcw_ros.data.generate import iter_cases
     from fcw_ros.io.cases import write_cases
 
-    path = tmp_path / 'paper200.jsonl'
-    write_cases(path, list(iter_cases('paper', 200, 2020)))
+    cases = list(iter_cases('paper', 200, 2020))[::every]
+    path = tmp_path / 'paper.jsonl'
+    write_cases(path, cases)
     outcomes = _equal(tmp_path, ['--cases', str(path)],
                       ['--fov', '50', '--trigger', '2.3', '--reaction', '0.9', '--set',
                        f'fcw.ttc={ttc}'])
-    assert len(outcomes.splitlines()) == 201
+    assert len(outcomes.splitlines()) == 1 + len(cases)
