@@ -2,7 +2,7 @@
 #   make sweep   runs the paper's parametric sweep into results/ with its report
 #                (ARGS="..." passes more options to it, e.g. ARGS="--out elsewhere")
 #   make test    runs the whole test suite (PYTEST_ARGS="..." passes options to pytest),
-#                in TEST_WORKERS parallel processes (pytest-xdist; default: one per core)
+#                in TEST_WORKERS parallel processes (pytest-xdist; default: cores + 1)
 #   make test-fast  the unit tests of the core and io only (test/core, test/io; no test
 #                marked slow): the edit-run loop, under a minute on 2 cores
 # Both create .venv/ when it is missing, install the pinned ROS 2 Jazzy wheels and the
@@ -25,10 +25,11 @@ PKG_SOURCES := setup.py setup.cfg package.xml resource/fcw_ros $(wildcard config
 	$(wildcard bags/*.mcap) $(wildcard bags/pose_sample/*)
 ARGS ?=
 PYTEST_ARGS ?=
-# make test: pytest-xdist workers (auto: one per core; 0 runs the suite in one process). Whole
-# test files go to one worker each (--dist loadfile: a module's fixtures are built once),
-# in the order of test/conftest.py (the longest files first, --no-loadscope-reorder).
-TEST_WORKERS ?= auto
+# make test: pytest-xdist workers (default: one more than the cores, since about a tenth of
+# the suite waits on its subprocesses and DDS; 0 runs the suite in one process). Whole test
+# files go to one worker each (--dist loadfile: a module's fixtures are built once), in the
+# order of test/conftest.py (the longest files first, --no-loadscope-reorder).
+TEST_WORKERS ?= $(shell echo $$(( $$(nproc) + 1 )))
 
 .PHONY: all setup sweep test test-fast lint msgs colcon bench bags bags-check lock clean \
 	distclean optional-prereqs crime

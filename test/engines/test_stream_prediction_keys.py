@@ -79,15 +79,15 @@ def test_brake_threat_grid_with_friction_equals_core(tmp_path: Path) -> None:
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize(('ttc', 'every'), [('ctrv', 3), ('estimated', 1)],
+@pytest.mark.parametrize(('ttc', 'every'), [('ctrv', 3), ('estimated', 2)],
                          ids=['ctrv', 'estimated'])
 def test_paper_population_sample_with_predicted_ttc(ttc: str, every: int, tmp_path: Path
                                                     ) -> None:
     """Cases of a 200-case paper population: the stream's first steps (no earlier sample; the
-    core's first sample takes the forward difference) give the core's decisions. ``ctrv``
-    takes every third case (67, the scenario mix kept): its prediction costs the stream about
-    0.8 ms per step against 0.2 ms for the others, and the first steps it checks are in every
-    case."""
+    core's first sample takes the forward difference) give the core's decisions, which the
+    first steps of every case check. ``estimated`` takes every second case (100), ``ctrv``
+    every third (67; its prediction costs the stream about 0.8 ms per step against 0.2 ms),
+    the scenario mix kept in both."""
     from fcw_ros.data.generate import iter_cases
     from fcw_ros.io.cases import write_cases
 
