@@ -91,12 +91,12 @@ def test_monte_carlo_reaction_equals_core(tmp_path: Path) -> None:
 
 @pytest.mark.slow
 def test_paper_population_sample_at_two_combinations(tmp_path: Path) -> None:
-    """Every second case of a 200-case paper population (100, the scenario mix kept) at two
-    reaction times: every outcome class occurs and the stream writes the core's rows."""
-    path = tmp_path / 'paper100.jsonl'
-    write_cases(path, list(iter_cases('paper', 200, 2020))[::2])
+    """200 cases of the paper population at two combinations (issue 19's sample): every
+    outcome class occurs and the stream writes the core's rows."""
+    path = tmp_path / 'paper200.jsonl'
+    write_cases(path, list(iter_cases('paper', 200, 2020)))
     outcomes = _compare(tmp_path, '--cases', str(path), '--fov', '50', '--trigger', '2.3',
                         '--reaction', '0.6', '1.2')
     lines = outcomes.decode().splitlines()[1:]
-    assert len(lines) == 200
+    assert len(lines) == 400
     assert {line.split(',')[6] for line in lines} == {'avoided', 'mitigated', 'no_effect'}
