@@ -333,22 +333,31 @@ def test_a_case_gets_the_same_ttc_alone_or_among_others(accel: bool) -> None:
     assert list(evaluate_cases(cases, grid)) == [evaluate_case(c, grid) for c in cases]
 
 
+@pytest.mark.parametrize('limit_s', [None, 2.6])
 @pytest.mark.parametrize('accel', [False, True])
-def test_the_ttc_of_a_step_from_the_last_samples_is_the_whole_tracks(accel: bool) -> None:
-    """What a stream fcw node computes at each step from the samples it has seen."""
+def test_the_ttc_of_a_step_from_the_last_samples_is_the_whole_tracks(accel: bool,
+                                                                     limit_s: float | None
+                                                                     ) -> None:
+    """What a stream fcw node computes at each step from the samples it has seen (one sample,
+    every step of the horizon in one pass) is the whole track's (the samples together, a
+    few steps at a time), at every step of every case."""
     from fcw_ros.core.models.ttc import turn_rate_ttc_at
 
+    seen = []
     for case in generate_cases(4, seed=9):
         car, cyc = case.car.track, case.cyclist.track
-        whole = turn_rate_ttc(case, accel=accel, horizon_s=HORIZON)
-        for k in range(2, car.t.shape[0], 37):
+        whole = turn_rate_ttc(case, accel=accel, horizon_s=HORIZON, limit_s=limit_s)
+        seen.append(whole)
+        for k in range(2, car.t.shape[0]):
             window = slice(k - 2, k + 1)
             got = turn_rate_ttc_at(car.x[window], car.y[window], car.yaw[window],
                                    car.speed[window], cyc.x[window], cyc.y[window],
                                    cyc.yaw[window], (case.car.length, case.car.width),
                                    (case.cyclist.length, case.cyclist.width), accel=accel,
-                                   horizon_s=HORIZON)
+                                   horizon_s=HORIZON, limit_s=limit_s)
             assert got == whole[k], (case.case_id, k)
+    values = np.concatenate(seen)
+    assert np.isfinite(values).any() and np.isinf(values).any()   # contacts and none
 
 
 @pytest.mark.parametrize('ttc_model', ['estimated', 'ctrv', 'ctra'])

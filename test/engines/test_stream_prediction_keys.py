@@ -86,7 +86,7 @@ def test_paper_population_sample_with_predicted_ttc(ttc: str, every: int, tmp_pa
     """Cases of a 200-case paper population: the stream's first steps (no earlier sample; the
     core's first sample takes the forward difference) give the core's decisions, which the
     first steps of every case check. ``estimated`` takes every second case (100), ``ctrv``
-    every third (67; its prediction costs the stream about 0.8 ms per step against 0.2 ms),
+    every third (67; its prediction costs the stream about 0.5 ms per step against 0.2 ms),
     the scenario mix kept in both."""
     from fcw_ros.data.generate import iter_cases
     from fcw_ros.io.cases import write_cases

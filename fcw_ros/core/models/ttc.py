@@ -26,7 +26,7 @@ import math
 import numpy as np
 
 from fcw_ros.core.case import Case, DT
-from fcw_ros.core.geometry import CONTACT_TOL_M, wrap_angle
+from fcw_ros.core.geometry import BoolArray, CONTACT_TOL_M, wrap_angle
 from fcw_ros.core.models.stages import FloatArray, IntArray, TTC
 
 __all__ = ['Estimated', 'Ideal', 'Motion', 'TurnRate', 'estimated_ttc', 'first_contact',
@@ -232,11 +232,11 @@ def _step_velocity(motion: Motion, steps: IntArray, *, accel: bool
     return speed * np.cos(heading), speed * np.sin(heading)
 
 
-def _first_contacts(mover: Motion, rider: Motion, start: FloatArray, half: FloatArray, *,
-                    accel: bool, horizon_s: float, limit_s: float | None) -> FloatArray:
-    """The conservative advancement of :func:`turn_rate_ttc_many` over samples: the car's and
-    the cyclist's M9 states, their relative start ``(2, n)`` and box half sizes ``(4, n)``
-    (car length, width, cyclist length, width)."""
+def _bounds(mover: Motion, rider: Motion, half: FloatArray, *, horizon_s: float,
+            limit_s: float | None) -> tuple[int, FloatArray, FloatArray]:
+    """The last step tested and the two bounds of the conservative advancement per sample:
+    ``spin`` (the speed the rotation gives a corner) and ``q`` (half a step times the bound
+    of how fast the relative velocity changes); see :func:`turn_rate_ttc_many`."""
     last = round(horizon_s / DT)
     if limit_s is not None:
         last = min(last, math.floor(limit_s / DT + 1e-9))
@@ -244,37 +244,75 @@ def _first_contacts(mover: Motion, rider: Motion, start: FloatArray, half: Float
             + np.abs(rider.w) * np.hypot(half[2], half[3]))
     top_car = np.maximum(mover.v, mover.v + mover.a * horizon_s)
     top_cyc = np.maximum(rider.v, rider.v + rider.a * horizon_s)
-    q_all = 0.5 * DT * (np.abs(mover.a) + np.abs(rider.a) + top_car * np.abs(mover.w)
-                        + top_cyc * np.abs(rider.w))
+    q: FloatArray = 0.5 * DT * (np.abs(mover.a) + np.abs(rider.a) + top_car * np.abs(mover.w)
+                                + top_cyc * np.abs(rider.w))
+    return last, spin, q
+
+
+def _advance(mover: Motion, rider: Motion, start: FloatArray, half: FloatArray,
+             spin: FloatArray, q: FloatArray, steps: IntArray, *, accel: bool, last: int
+             ) -> tuple[BoolArray, IntArray]:
+    """One pass of the conservative advancement at step ``steps``: whether the predicted
+    boxes touch there, and the first later step at which they can (``> last``: none).
+
+    Every value depends on its own element only, so testing one sample at many steps gives
+    bit for bit what testing it at each of those steps among other samples gives.
+    """
+    ax, ay, a_yaw = predicted_offsets(mover, steps, accel=accel)
+    bx, by, b_yaw = predicted_offsets(rider, steps, accel=accel)
+    a_hl, a_hw, b_hl, b_hw = half
+    gap = _separation(start[0] + bx - ax, start[1] + by - ay, np.cos(a_yaw), np.sin(a_yaw),
+                      np.cos(b_yaw), np.sin(b_yaw), a_hl, a_hw, b_hl, b_hw)
+    hit: BoolArray = gap <= CONTACT_TOL_M
+    avx, avy = _step_velocity(mover, steps, accel=accel)
+    bvx, bvy = _step_velocity(rider, steps, accel=accel)
+    b = np.hypot(bvx - avx, bvy - avy) + spin
+    reach = np.maximum(gap - CONTACT_TOL_M, 0.0) / DT
+    with np.errstate(divide='ignore', invalid='ignore', over='ignore'):
+        bq = b - q
+        root = np.sqrt(bq * bq + 4.0 * q * reach)
+        # the root of q n^2 + (b - q) n = reach, in its cancellation-free form
+        n = np.where(q > 0.0, np.where(bq >= 0.0, 2.0 * reach / (root + bq),
+                                       (root - bq) / (2.0 * q)), reach / b)
+        advance = np.ceil(n * (1.0 - 1e-9) - 1e-6)
+    advance = np.where(np.isnan(advance), np.inf, np.maximum(advance, 1.0))
+    after: IntArray = steps + np.minimum(advance, last + 1).astype(np.int64)
+    return hit, after
+
+
+def _first_contacts(mover: Motion, rider: Motion, start: FloatArray, half: FloatArray, *,
+                    accel: bool, horizon_s: float, limit_s: float | None) -> FloatArray:
+    """The conservative advancement of :func:`turn_rate_ttc_many` over samples: the car's and
+    the cyclist's M9 states, their relative start ``(2, n)`` and box half sizes ``(4, n)``
+    (car length, width, cyclist length, width)."""
+    last, spin, q_all = _bounds(mover, rider, half, horizon_s=horizon_s, limit_s=limit_s)
     out = np.full(mover.v.shape[0], np.inf)
     todo = np.arange(mover.v.shape[0])
     steps = np.zeros(todo.shape[0], dtype=np.int64)
     while todo.shape[0]:
-        a_now, b_now = mover.take(todo), rider.take(todo)
-        ax, ay, a_yaw = predicted_offsets(a_now, steps, accel=accel)
-        bx, by, b_yaw = predicted_offsets(b_now, steps, accel=accel)
-        a_hl, a_hw, b_hl, b_hw = half[:, todo]
-        gap = _separation(start[0, todo] + bx - ax, start[1, todo] + by - ay, np.cos(a_yaw),
-                          np.sin(a_yaw), np.cos(b_yaw), np.sin(b_yaw), a_hl, a_hw, b_hl, b_hw)
-        hit = gap <= CONTACT_TOL_M
+        hit, after = _advance(mover.take(todo), rider.take(todo), start[:, todo], half[:, todo],
+                              spin[todo], q_all[todo], steps, accel=accel, last=last)
         out[todo[hit]] = steps[hit] * DT
-        avx, avy = _step_velocity(a_now, steps, accel=accel)
-        bvx, bvy = _step_velocity(b_now, steps, accel=accel)
-        b = np.hypot(bvx - avx, bvy - avy) + spin[todo]
-        q = q_all[todo]
-        reach = np.maximum(gap - CONTACT_TOL_M, 0.0) / DT
-        with np.errstate(divide='ignore', invalid='ignore', over='ignore'):
-            bq = b - q
-            root = np.sqrt(bq * bq + 4.0 * q * reach)
-            # the root of q n^2 + (b - q) n = reach, in its cancellation-free form
-            n = np.where(q > 0.0, np.where(bq >= 0.0, 2.0 * reach / (root + bq),
-                                           (root - bq) / (2.0 * q)), reach / b)
-            advance = np.ceil(n * (1.0 - 1e-9) - 1e-6)
-        advance = np.where(np.isnan(advance), np.inf, np.maximum(advance, 1.0))
-        after = steps + np.minimum(advance, last + 1).astype(np.int64)
         keep = ~hit & (after <= last)
         todo, steps = todo[keep], after[keep]
     return out
+
+
+def _first_contact_one(mover: Motion, rider: Motion, start: FloatArray, half: FloatArray, *,
+                       accel: bool, horizon_s: float, limit_s: float | None) -> float:
+    """:func:`_first_contacts` of one sample: :func:`_advance` at every step up to the last
+    in one pass, then the same walk over its values (a stream step's TTC: a few passes of
+    one element each cost more than one pass over every step)."""
+    last, spin, q = _bounds(mover, rider, half, horizon_s=horizon_s, limit_s=limit_s)
+    steps = np.arange(max(last, 0) + 1, dtype=np.int64)
+    hit, after = _advance(mover, rider, start, half, spin, q, steps, accel=accel, last=last)
+    step = 0
+    while True:
+        if hit[step]:
+            return float(steps[step] * DT)
+        step = int(after[step])
+        if step > last:
+            return math.inf
 
 
 def turn_rate_ttc_at(car_x: FloatArray, car_y: FloatArray, car_yaw: FloatArray,
@@ -304,8 +342,8 @@ def turn_rate_ttc_at(car_x: FloatArray, car_y: FloatArray, car_yaw: FloatArray,
     start = np.array([[float(cyc_x[-1]) - float(car_x[-1])],
                       [float(cyc_y[-1]) - float(car_y[-1])]])
     half = 0.5 * np.array([[car_size[0]], [car_size[1]], [cyc_size[0]], [cyc_size[1]]])
-    return float(_first_contacts(mover.take(now), rider.take(now), start, half, accel=accel,
-                                 horizon_s=horizon_s, limit_s=limit_s)[0])
+    return _first_contact_one(mover.take(now), rider.take(now), start, half, accel=accel,
+                              horizon_s=horizon_s, limit_s=limit_s)
 
 
 def turn_rate_ttc(case: Case, *, accel: bool, horizon_s: float,
