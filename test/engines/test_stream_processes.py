@@ -87,9 +87,11 @@ class _Player:
     vehicle = None
 
 
-def _remote(reaction_in_row: float) -> tuple[Any, list[str]]:
+def _remote(reaction_in_row: float, *, without_reason: bool = False
+            ) -> tuple[Any, list[str]]:
     """A sweep-side evaluator fed the row of an evaluator process that ran at
-    ``reaction_in_row`` for a run at reaction 0.9 s."""
+    ``reaction_in_row`` for a run at reaction 0.9 s (``without_reason``: the row's reason
+    column left empty, a malformed answer)."""
     from fcw_msgs.msg import Outcomes
     from fcw_ros.core.models.pipeline import CaseWork
     from fcw_ros.nodes.stream import topics as tp
@@ -108,6 +110,8 @@ def _remote(reaction_in_row: float) -> tuple[Any, list[str]]:
         if k == 2:
             msg.fov_deg, msg.trigger_ttc_s, msg.reaction_s = [50.0], [2.0], [reaction_in_row]
             msg.outcome, msg.reason, msg.brake_source = ['mitigated'], [''], ['driver']
+            if without_reason:
+                msg.reason = []
             msg.has_warning_time, msg.warning_time = [True], [-2.0]
             msg.has_brake_time, msg.brake_time = [True], [-1.1]
             msg.original_impact_speed, msg.impact_speed = [8.0], [3.0]
@@ -132,6 +136,13 @@ def test_remote_evaluator_refuses_a_row_of_another_grid_point() -> None:
     remote, notes = _remote(1.2)
     assert not remote.finished and remote.done_step == 1
     assert len(notes) == 1 and 'reaction 1.2' in notes[0] and 'reaction 0.9' in notes[0], notes
+
+
+def test_remote_evaluator_reports_a_row_that_does_not_read() -> None:
+    remote, notes = _remote(0.9, without_reason=True)
+    assert not remote.finished and remote.done_step == 1
+    assert len(notes) == 1 and 'does not read' in notes[0] and 'outcomes.reason' in notes[0], \
+        notes
 
 
 def test_evaluator_process_refuses_a_bad_key() -> None:

@@ -31,6 +31,8 @@ from typing import Any
 import numpy as np
 
 from fcw_ros.core.case import Case, DT
+from fcw_ros.core.errors import CaseError
+from fcw_ros.core.evaluate import OutcomeRecord
 from fcw_ros.core.fcw import TIME_DECIMALS
 from fcw_ros.core.geometry import boxes_intersect, CONTACT_TOL_M
 from fcw_ros.core.models.keys import ModelConfig
@@ -43,6 +45,7 @@ from fcw_ros.core.models.pipeline import (
 )
 from fcw_ros.core.models.stages import AEB_TRIGGER, SYSTEM, TTC
 from fcw_ros.core.outcome import AVOIDED, MITIGATED, NO_EFFECT, NO_SPEED_REDUCTION
+from fcw_ros.io.messages import encode_outcomes, outcomes_from_msg
 from fcw_ros.nodes.stream import topics as tp
 from fcw_ros.nodes.stream.player import step_time, VehicleModel
 from fcw_ros.nodes.stream.stages import Report, StageSettings, StepJoin
@@ -280,7 +283,6 @@ class EvaluatorProcess:
     def __init__(self, port: Any, settings: StageSettings, report: Report):
         from fcw_msgs.msg import Outcomes, Scenario  # noqa: PLC0415
 
-        self._outcomes = Outcomes
         self.settings = settings
         self.report = report
         self.evaluator = StreamEvaluator(port, tp.STAGES, report, answered=self._answer)
@@ -302,33 +304,23 @@ class EvaluatorProcess:
     def _answer(self, stamp: int) -> None:
         evaluator = self.evaluator
         case = evaluator.case
-        out = self._outcomes()
-        tp.set_stamp(out.header.stamp, stamp)
-        out.header.frame_id = 'map'
-        out.case_id = case.case_id
-        out.scenario = case.scenario
-        out.weight = float(case.weight)
-        out.valid = True
         result = evaluator.result
+        rows: list[OutcomeRecord] = []
         if result is not None and not self._row_sent:
             self._row_sent = True
             settings = self.settings
-            out.fov_deg = [float(settings.fov_deg)]
-            out.trigger_ttc_s = [float(settings.trigger_ttc_s)]
-            out.reaction_s = [float(settings.reaction_s)]
-            out.outcome = [result.outcome]
-            out.reason = [result.reason]
-            out.has_warning_time = [result.warning_time_s is not None]
-            out.warning_time = [result.warning_time_s or 0.0]
-            out.has_brake_time = [result.brake_time_s is not None]
-            out.brake_time = [result.brake_time_s or 0.0]
-            out.original_impact_speed = [evaluator.v_orig]
-            out.impact_speed = [float(result.impact_speed_mps)]
-            out.speed_reduction = [float(result.speed_reduction_mps)]
-            out.probability = [1.0]
-            out.brake_source = [result.source]
-            out.reaction_model = ['fixed']
-        self.publish(out)
+            rows.append(OutcomeRecord(
+                case_id=case.case_id, scenario=case.scenario, weight=float(case.weight),
+                fov_deg=float(settings.fov_deg), trigger_ttc_s=float(settings.trigger_ttc_s),
+                reaction_s=float(settings.reaction_s), outcome=result.outcome,
+                reason=result.reason, warning_time_s=result.warning_time_s,
+                brake_time_s=result.brake_time_s, original_impact_speed_mps=evaluator.v_orig,
+                impact_speed_mps=float(result.impact_speed_mps),
+                speed_reduction_mps=float(result.speed_reduction_mps), probability=1.0,
+                brake_source=result.source))
+        # serialised by the message layer's one Outcomes producer (rclpy publishes bytes raw)
+        self.publish(encode_outcomes(case.case_id, case.scenario, case.weight, rows,
+                                     stamp=divmod(stamp, 1_000_000_000), frame_id='map'))
 
 
 class RemoteEvaluator:
@@ -414,12 +406,17 @@ class RemoteEvaluator:
         raise NotImplementedError('--realtime with --external evaluator')
 
     def _step(self, stamp: int, parts: dict[str, Any]) -> None:
-        msg = parts[tp.OUTCOME]
         k = (stamp - self.base_ns) // tp.STEP_NS
-        if len(msg.outcome):
+        try:
+            rows = outcomes_from_msg(parts[tp.OUTCOME])
+        except CaseError as exc:
+            self.report(f'evaluator: its answer to step {k} of case {self.case.case_id!r} does '
+                        f'not read: {exc}: not taken')
+            return
+        if rows:
+            row = rows[0]
             settings = self.settings
-            point = (float(msg.fov_deg[0]), float(msg.trigger_ttc_s[0]),
-                     float(msg.reaction_s[0]))
+            point = (row.fov_deg, row.trigger_ttc_s, row.reaction_s)
             if settings is not None and not all(math.isclose(a, b) for a, b in zip(point, (
                     settings.fov_deg, settings.trigger_ttc_s, settings.reaction_s),
                     strict=True)):
@@ -429,10 +426,7 @@ class RemoteEvaluator:
                             f'reaction {settings.reaction_s:g} (start stream_node evaluator '
                             "with the run's grid point): not taken")
                 return
-            self.result = RunResult(
-                str(msg.outcome[0]), str(msg.reason[0]),
-                float(msg.warning_time[0]) if msg.has_warning_time[0] else None,
-                float(msg.brake_time[0]) if msg.has_brake_time[0] else None,
-                str(msg.brake_source[0]), float(msg.impact_speed[0]),
-                float(msg.speed_reduction[0]), k + 1)
+            self.result = RunResult(row.outcome, row.reason, row.warning_time_s,
+                                    row.brake_time_s, row.brake_source, row.impact_speed_mps,
+                                    row.speed_reduction_mps, k + 1)
         self._taken = k
