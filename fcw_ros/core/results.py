@@ -194,10 +194,6 @@ def _not_evaluated_cells(r: OutcomeRecord) -> list[str]:
             *r.grid_values]
 
 
-def _csv_rows(columns: OutcomeColumns, n_grid_keys: int) -> str:
-    return columns.csv_rows(n_grid_keys)
-
-
 def _csv_field(text: str) -> str:
     """A text cell as csv.writer (excel dialect, minimal quoting) writes it in a row of
     several cells."""
@@ -526,7 +522,7 @@ class OutcomeWriter:
         """Formats columns' rows for this file
         (:meth:`~fcw_ros.core.columns.OutcomeColumns.csv_rows`, kept in them): what an
         engine's worker processes can do before they return the columns."""
-        return functools.partial(_csv_rows, n_grid_keys=self.csv_grid_keys)
+        return functools.partial(OutcomeColumns.csv_rows, n_grid_keys=self.csv_grid_keys)
 
     def write(self, records: Iterable[OutcomeRecord]) -> int:
         """Write records and flush.
