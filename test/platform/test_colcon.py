@@ -3,11 +3,11 @@
 """The ROS-native build path: ``colcon build --base-paths . msg_defs``.
 
 Run with colcon from PyPI inside the venv (whose prefix holds the ROS 2 Jazzy
-wheels, standing for /opt/ros/jazzy), into a temporary build and install base, then
-checks what ``source install/setup.bash && ros2 run fcw_ros <exe>`` relies on.
+wheels, standing for /opt/ros/jazzy), then checks what ``source install/setup.bash && ros2
+run fcw_ros <exe>`` relies on.
 
-The build and install bases are kept in ``build/colcon_test/`` (``make clean`` removes
-them), so that a second run of the suite is the incremental build a colcon user gets after
+The build and install bases are ``build/colcon_test/`` (``make clean`` removes them), so
+that a second run of the suite is the incremental build a colcon user gets after
 an edit (about 10 s) rather than the whole build of fcw_msgs again (about 75 s of one core):
 a fresh clone, as CI runs it, builds everything from nothing.
 """
