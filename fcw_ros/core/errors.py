@@ -6,7 +6,23 @@ from __future__ import annotations
 
 
 class FcwError(Exception):
-    """Base class of every error raised by fcw_ros."""
+    """Base class of every error raised by fcw_ros.
+
+    Every subclass pickles with its fields (a worker process sends its error to the one
+    that started it), whatever its constructor takes.
+    """
+
+    def __reduce__(self) -> tuple[object, ...]:
+        return (_restored, (type(self), self.args, dict(self.__dict__)))
+
+
+def _restored(cls: type[FcwError], args: tuple[object, ...], state: dict[str, object]
+              ) -> FcwError:
+    """An error of class ``cls`` with its ``args`` and fields, its constructor not called."""
+    error = Exception.__new__(cls)
+    error.args = args
+    error.__dict__.update(state)
+    return error
 
 
 class CaseError(FcwError, ValueError):
