@@ -14,15 +14,17 @@ rclpy. :func:`read_scenarios` turns the scenario topic back into validated cases
 
 from __future__ import annotations
 
-from collections.abc import Iterable, Iterator, Mapping, Sequence
+from collections.abc import Callable, Iterable, Iterator, Mapping, Sequence
 import contextlib
 from dataclasses import dataclass, field
 import functools
 import os
 from pathlib import Path
 import queue
+import shutil
 import threading
 from typing import Any, Literal, TYPE_CHECKING
+import zlib
 
 from fcw_ros.core.case import Case
 from fcw_ros.core.errors import CaseError, FcwError, FormatError
@@ -49,6 +51,7 @@ __all__ = [
     'BagRecorder',
     'fcw_typestore',
     'iter_bag_messages',
+    'join_bag_parts',
     'msg_definition_dir',
     'read_bag',
     'read_outcomes',
@@ -119,11 +122,23 @@ ZSTD_LEVEL = 2
 WRITE_BATCH = 256
 
 
-def _zstd_compress(data: bytes, level: int) -> bytes:
-    from rosbags.rosbag2.storage_mcap import zstd  # noqa: PLC0415 (the module rosbags uses)
+def _chunk_compressor(compression: str, crcs: list[int]) -> Callable[[bytes], bytes]:
+    """What the rosbags MCAP writer calls on the records of every chunk it closes: their
+    CRC-32 noted in ``crcs`` (for :func:`~fcw_ros.io.mcap_scan.add_chunk_crcs`, which then
+    need not read the chunks back), then the zstd compression at :data:`ZSTD_LEVEL` (or
+    none). Runs in the writer thread."""
+    if compression == 'zstd':
+        from rosbags.rosbag2.storage_mcap import zstd  # noqa: PLC0415 (rosbags' module)
 
-    compressed: bytes = zstd.compress(data, level=level)
-    return compressed
+        def compress(data: bytes) -> bytes:
+            crcs.append(zlib.crc32(data))
+            compressed: bytes = zstd.compress(data, level=ZSTD_LEVEL)
+            return compressed
+    else:
+        def compress(data: bytes) -> bytes:
+            crcs.append(zlib.crc32(data))
+            return data
+    return compress
 
 
 class BagRecorder:
@@ -180,9 +195,11 @@ class BagRecorder:
             self._writer.set_custom_data(key, value)
         self._writer.open()
         storage = self._writer.storage
-        if compression == 'zstd' and callable(getattr(storage, 'compressor', None)):
-            storage.compressor = functools.partial(  # type: ignore[union-attr]
-                _zstd_compress, level=ZSTD_LEVEL)
+        self._crcs: list[int] | None = None
+        if callable(getattr(storage, 'compressor', None)):
+            self._crcs = []
+            storage.compressor = _chunk_compressor(  # type: ignore[union-attr]
+                compression, self._crcs)
         qos = [reliable_qos(qos_depth)]
         self._connections = {
             topic: self._writer.add_connection(topic, msgtype, typestore=store,
@@ -278,7 +295,7 @@ class BagRecorder:
                     'summary, no metadata.yaml)')) from None
             try:
                 writer.close()
-                add_chunk_crcs(self.mcap_path)
+                add_chunk_crcs(self.mcap_path, self._crcs)
             except OSError as exc:
                 raise output_error(self.mcap_path, exc, kept=(
                     f'its {sum(self.counts.values())} messages are written up to the error; '
@@ -315,6 +332,80 @@ def write_scenario_bag(path: str | os.PathLike[str], cases: Sequence[Case], *,
     return len(cases)
 
 
+def join_bag_parts(path: str | os.PathLike[str], parts: Sequence[str | os.PathLike[str]]
+                   ) -> int:
+    """Make one rosbag2 bag of several, each written by its own process: the MCAP file of
+    part ``k`` becomes ``<name>_<k>.mcap`` of ``path`` (rosbag2's names for the files of
+    a bag) and one ``metadata.yaml`` lists them in the order of ``parts``, with the
+    message counts of all of them. Each part directory is removed once its file is moved.
+
+    The files are read in that order (rosbag2's sequential reader, :func:`read_bag`), so
+    parts that hold consecutive shares of a run give its messages in run order.
+
+    A part that was never closed (its process killed) has no ``metadata.yaml``: its file
+    is listed without counts and read up to its last complete chunk (:func:`read_bag`); a
+    part without an MCAP file is left out.
+
+    :param path: the bag directory (it holds the part directories)
+    :param parts: the part directories, each a rosbag2 bag of one MCAP file
+    :returns: the number of messages of the joined bag (of the parts with counts)
+    :raises OutputError: a file cannot be moved or the metadata cannot be written
+    """
+    import yaml  # noqa: PLC0415
+
+    bag = Path(path)
+    joined: dict[str, Any] | None = None
+    topics: dict[str, dict[str, Any]] = {}
+    files: list[dict[str, Any]] = []
+    total = 0
+    try:
+        for k, part in enumerate(Path(p) for p in parts):
+            found = sorted(part.glob('*.mcap')) if part.is_dir() else []
+            if not found:
+                continue
+            name = f'{bag.name}_{k}.mcap'
+            os.replace(found[0], bag / name)
+            info: dict[str, Any] = {}
+            with contextlib.suppress(Exception):   # a part never closed: no metadata
+                info = yaml.safe_load((part / 'metadata.yaml').read_text(encoding='utf-8')
+                                      )['rosbag2_bagfile_information']
+            shutil.rmtree(part, ignore_errors=True)
+            count = int(info.get('message_count') or 0)
+            total += count
+            files.append({'path': name, 'starting_time': info.get('starting_time', {
+                'nanoseconds_since_epoch': 0}), 'duration': info.get('duration', {
+                    'nanoseconds': 0}), 'message_count': count})
+            for entry in info.get('topics_with_message_count') or ():
+                topic = entry['topic_metadata']['name']
+                if topic in topics:
+                    topics[topic]['message_count'] += int(entry['message_count'])
+                else:
+                    topics[topic] = dict(entry)
+            if joined is None and info:
+                joined = dict(info)
+        meta = dict(joined or {'version': BAG_VERSION, 'storage_identifier': 'mcap',
+                               'compression_format': '', 'compression_mode': '',
+                               'custom_data': None, 'ros_distro': 'rosbags'})
+        starts = [int(f['starting_time']['nanoseconds_since_epoch']) for f in files]
+        ends = [s + int(f['duration']['nanoseconds']) for s, f in zip(starts, files,
+                                                                         strict=True)]
+        meta.update({
+            'message_count': total,
+            'relative_file_paths': [f['path'] for f in files],
+            'files': files,
+            'topics_with_message_count': list(topics.values()),
+            'starting_time': {'nanoseconds_since_epoch': min(starts, default=0)},
+            'duration': {'nanoseconds': max(ends, default=0) - min(starts, default=0)},
+        })
+        (bag / 'metadata.yaml').write_text(
+            yaml.safe_dump({'rosbag2_bagfile_information': meta}, sort_keys=True),
+            encoding='utf-8')
+    except OSError as exc:
+        raise output_error(bag, exc, kept='the parts not yet joined stay in their '
+                           'directories, each a bag of its own') from None
+    return total
+
+
 # --------------------------------------------------------------------------- reading
 
 @dataclass(frozen=True)
@@ -333,7 +424,8 @@ class BagContents:
 
     :param path: the bag
     :param topics: topic -> message type of every connection found
-    :param messages: the decoded messages of the wanted topics, in time order
+    :param messages: the decoded messages of the wanted topics, in time order (file by
+        file for a bag of several files, as rosbag2 reads them)
     :param custom_data: the ``custom_data`` of the bag's metadata
     :param problems: one error per damaged file (with the byte offset where the damage
         starts) and per message that cannot be decoded; empty for a sound bag
@@ -502,7 +594,8 @@ def read_bag(path: str | os.PathLike[str], topics: Iterable[str] | None = None, 
             raise FormatError(str(bag), f'topic {topic!r} carries {found}, expected {required}',
                               field=topic)
     fallback: Typestore | None = None
-    raw.sort(key=lambda item: (item[0], item[1]))
+    # the files one after the other (rosbag2's sequential reader), each in time order
+    raw.sort(key=lambda item: (item[1] >> 40, item[0], item[1]))
     for n, (stamp, _, topic, msgtype, data, bag_store) in enumerate(raw):
         if types and topic in types and msgtype != types[topic]:
             continue   # (a message whose channel type could not be told: not decoded)
@@ -523,7 +616,7 @@ def read_bag(path: str | os.PathLike[str], topics: Iterable[str] | None = None, 
 def iter_bag_messages(path: str | os.PathLike[str], topics: Iterable[str] | None = None, *,
                       problems: list[FormatError] | None = None) -> Iterator[BagMessage]:
     """Decode the readable messages of a bag (rosbag2 directory or ``.mcap`` file) in time
-    order (see :func:`read_bag`).
+    order, file by file (see :func:`read_bag`).
 
     :param path: a rosbag2 directory (with ``metadata.yaml``) or an MCAP file
     :param topics: only these topics (default: all)

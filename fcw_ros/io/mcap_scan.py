@@ -24,7 +24,7 @@ their channel records is the damaged one.
 
 from __future__ import annotations
 
-from collections.abc import Callable, Iterable
+from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass, field
 import os
 import struct
@@ -155,6 +155,11 @@ def _decompressor(name: str) -> Callable[[bytes, int], bytes]:
         raise _DamageError(f'unknown chunk compression {name[:20]!r}')
     decompress: Callable[[bytes, int], bytes] = DECOMPRESSORS[name]
     return decompress
+
+
+#: Offset of a chunk's CRC field in its content (after its start and end times and its
+#: uncompressed size, three u64).
+_CHUNK_CRC_AT = 24
 
 
 def _chunk_records(content: bytes | memoryview) -> tuple[bytes, int, int]:
@@ -294,10 +299,14 @@ def scan_mcap(path: str | os.PathLike[str], wanted_topics: set[str] | None = Non
     return scan
 
 
-def add_chunk_crcs(path: str | os.PathLike[str]) -> int:
+def add_chunk_crcs(path: str | os.PathLike[str], crcs: Sequence[int] | None = None) -> int:
     """Write the CRC-32 of its uncompressed content into every chunk of an MCAP file.
 
     :param path: an MCAP file written by rosbags (chunk CRCs 0)
+    :param crcs: the CRC-32 of every chunk's uncompressed records, in file order, when the
+        writer computed them as it wrote (:class:`fcw_ros.io.bag.BagRecorder`): the chunks
+        are then not read back and decompressed; if their number differs from the file's
+        chunks, every CRC is computed from the file
     :returns: the number of chunks updated
     :raises ValueError: the file is not a complete MCAP file
     """
@@ -306,17 +315,15 @@ def add_chunk_crcs(path: str | os.PathLike[str]) -> int:
         if not data.startswith(MAGIC) or not data.endswith(MAGIC):
             raise ValueError(f'{os.fspath(path)}: not a complete MCAP file')
         view = memoryview(data)
-        count = 0
         try:
-            for _, op, start, stop in _iter_records(view, len(MAGIC), len(data) - len(MAGIC)):
-                if op == _OP_FOOTER:
-                    break
-                if op != _OP_CHUNK:
-                    continue
-                records, _, crc_at = _chunk_records(view[start:stop])
-                handle.seek(start + crc_at)
-                handle.write(struct.pack('<I', zlib.crc32(records)))
-                count += 1
+            chunks = [(start, stop) for _, op, start, stop in _iter_records(
+                view, len(MAGIC), len(data) - len(MAGIC)) if op == _OP_CHUNK]
+            if crcs is None or len(crcs) != len(chunks):
+                crcs = [zlib.crc32(_chunk_records(view[start:stop])[0])
+                        for start, stop in chunks]
+            for (start, _), crc in zip(chunks, crcs, strict=True):
+                handle.seek(start + _CHUNK_CRC_AT)
+                handle.write(struct.pack('<I', crc))
         except _DamageError as exc:
             raise ValueError(f'{os.fspath(path)}: {exc}') from None
-    return count
+    return len(chunks)

@@ -16,7 +16,7 @@ from rosbags.highlevel import AnyReader
 
 from fcw_ros.core.errors import FormatError
 from fcw_ros.io import bag as bagio
-from fcw_ros.io.mcap_scan import scan_mcap
+from fcw_ros.io.mcap_scan import add_chunk_crcs, scan_mcap
 from msg_builders import case_to_scenario
 from nodes_helpers import small_cases
 
@@ -104,3 +104,68 @@ def test_unknown_compression_is_refused(tmp_path: Path) -> None:
     with pytest.raises(FormatError, match='unknown chunk compression'):
         bagio.BagRecorder(tmp_path / 'b', compression='gzip')
     assert not (tmp_path / 'b').exists()
+
+
+def _chunk_crcs(mcap: Path) -> list[int]:
+    """The CRC field of every chunk, in file order."""
+    with open(mcap, 'rb') as handle:
+        summary = make_reader(handle).get_summary()
+    assert summary is not None
+    data = mcap.read_bytes()
+    return [int.from_bytes(data[c.chunk_start_offset + 9 + 24:c.chunk_start_offset + 9 + 28],
+                           'little')
+            for c in sorted(summary.chunk_indexes, key=lambda c: c.chunk_start_offset)]
+
+
+@pytest.mark.parametrize('compression', ['zstd', ''])
+def test_the_crcs_taken_as_chunks_are_written_are_those_of_their_records(
+        tmp_path: Path, compression: str) -> None:
+    _write(tmp_path / 'bag', compression=compression)
+    mcap = tmp_path / 'bag' / 'bag.mcap'
+    crcs = _chunk_crcs(mcap)
+    assert len(crcs) >= 3 and all(crcs)
+    with open(mcap, 'rb') as handle:   # mcap's own reader checks every chunk's CRC
+        assert sum(1 for _ in make_reader(handle, validate_crcs=True).iter_messages()) \
+            == N_MESSAGES
+    # computed from the file (each chunk read back and decompressed): the same bytes
+    written = mcap.read_bytes()
+    assert add_chunk_crcs(mcap) == len(crcs) and mcap.read_bytes() == written
+    # a list that does not fit the file's chunks is not used
+    assert add_chunk_crcs(mcap, [1, 2]) == len(crcs) and mcap.read_bytes() == written
+    assert add_chunk_crcs(mcap, [0] * len(crcs)) == len(crcs) and _chunk_crcs(mcap) == \
+        [0] * len(crcs)
+
+
+def test_parts_join_into_one_bag_read_file_by_file(tmp_path: Path) -> None:
+    bag = tmp_path / 'bag'
+    bag.mkdir()
+    topic = bagio.SCENARIO_TOPIC
+    cases = small_cases(4)
+    parts, expected = [bag / 'part_0', bag / 'part_1', bag / 'part_2'], []
+    for k, part in enumerate(parts[:2]):
+        with bagio.BagRecorder(part, {topic: bagio.FCW_TOPICS[topic]}) as recorder:
+            for i in range(3):   # the second part's times overlap the first's
+                recorder.write(topic, serialize_message(case_to_scenario(
+                    cases[k * 2 + i % 2], index=i, count=3)), 1000 + 10 * i + k)
+                expected.append((k, i))
+    assert bagio.join_bag_parts(bag, parts) == 6   # part_2 was never written: left out
+    assert sorted(p.name for p in bag.iterdir()) == ['bag_0.mcap', 'bag_1.mcap',
+                                                     'metadata.yaml']
+    contents = bagio.read_bag(bag)
+    assert contents.problems == [] and contents.complete
+    assert [m.message.index for m in contents.messages] == [i for _, i in expected]
+    assert [m.timestamp_ns for m in contents.messages] == [1000, 1010, 1020, 1001, 1011, 1021]
+    with AnyReader([bag]) as reader:
+        assert reader.message_count == 6 and sum(1 for _ in reader.messages()) == 6
+
+
+def test_a_part_never_closed_is_joined_and_read_to_its_last_whole_chunk(
+        tmp_path: Path) -> None:
+    bag = tmp_path / 'bag'
+    bag.mkdir()
+    _write(bag / 'part_0')
+    _write(bag / 'part_1')
+    (bag / 'part_1' / 'metadata.yaml').unlink()   # as if its process was killed
+    assert bagio.join_bag_parts(bag, [bag / 'part_0', bag / 'part_1']) == N_MESSAGES
+    contents = bagio.read_bag(bag)
+    assert len(contents.messages) == 2 * N_MESSAGES and contents.problems == []
