@@ -8,9 +8,10 @@ one after the other:
 1. ``sweep --engine core`` end to end minus loading (:func:`fcw_ros.app.sweep.execute`): the
    chunked evaluation of the core CLI writing outcomes.csv, then summary.csv, run.json,
    errors.txt and table1.txt. This is the reference of the ratios.
-2. ``sweep`` (the graph) end to end minus loading, the same files plus the MCAP bag of
-   every /fcw topic: case_player, sensor, fcw, driver_model and evaluator under one
-   executor, every message through DDS.
+2. ``sweep --workers 1`` (the graph in this process) end to end minus loading, the same
+   files plus the MCAP bag of every /fcw topic: case_player, sensor, fcw, driver_model and
+   evaluator under one executor, every message through DDS. (``sweep`` itself runs one
+   such graph per core: run_bench.py's ``graph`` figure.)
 3. the same graph with ``--no-bag``.
 
 and, for information, :func:`fcw_ros.core.evaluate.run_sweep` alone (no file written).
@@ -84,7 +85,9 @@ def main(argv: list[str] | None = None) -> int:
         data.cases = data.cases[:args.n]
     n_cases = len(data.cases)
     n_sims = n_cases * len(grid)
-    graph_args = ['--executor', args.executor, '--max-in-flight', str(args.max_in_flight)]
+    # the graph in this process (its CPU is this process's): --workers 1
+    graph_args = ['--executor', args.executor, '--max-in-flight', str(args.max_in_flight),
+                  '--workers', '1']
     engines = {
         'core': ['--engine', 'core'],
         'graph': ['--engine', 'graph', *graph_args],

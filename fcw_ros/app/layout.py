@@ -158,6 +158,7 @@ def prepare_fresh(out_dir: Path) -> None:
                                 for p in dataset.iterdir()):
         shutil.rmtree(dataset)
     for bag in [out_dir / BAG_NAME, *out_dir.glob(f'{BAG_NAME}_*')]:
-        if (bag.is_dir() and (bag / 'metadata.yaml').exists()) or (
-                bag.is_dir() and any(bag.glob('*.mcap'))):
+        # a bag, or the parts of one that graph workers left unjoined (a killed sweep)
+        if bag.is_dir() and ((bag / 'metadata.yaml').exists() or any(bag.glob('*.mcap'))
+                             or any(bag.glob('part_*/*.mcap'))):
             shutil.rmtree(bag)

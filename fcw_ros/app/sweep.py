@@ -74,6 +74,7 @@ from fcw_ros.core.uncertainty import add_ci_arguments, benefit_from_args, Benefi
 from fcw_ros.engines import Engine, ENGINES
 from fcw_ros.engines.dask import MAX_CHUNK_CASES, MIN_CHUNK_CASES
 from fcw_ros.engines.graph import check_params_file
+from fcw_ros.engines.graph_workers import MIN_SHARD_CASES
 from fcw_ros.io.read import add_reader_arguments, reader_options
 from fcw_ros.io.results import FORMATS
 from fcw_ros.process.exits import (
@@ -144,7 +145,10 @@ def build_parser() -> argparse.ArgumentParser:
                         help='keep the finished cases of DIR/outcomes.csv, run the rest')
     parser.add_argument('--workers', type=int, default=None, metavar='N',
                         help='processes for --engine core (default: 1); LocalCluster workers '
-                             'for --engine dask (default: one per core)')
+                             'for --engine dask (default: one per core); graph engine: '
+                             'processes each running the five nodes over a share of the '
+                             'cases (default: one per core, at most one per '
+                             f'{MIN_SHARD_CASES} cases; 1: the five nodes in this process)')
     parser.add_argument('--scheduler', metavar='ADDRESS',
                         help='dask engine: address of a running Dask scheduler (e.g. '
                              'tcp://10.0.0.5:8786); default: a LocalCluster on this machine')
@@ -297,7 +301,7 @@ def make_engine(args: argparse.Namespace, data: DataSet, out_dir: Path) -> Engin
     bag = '' if args.no_bag else str(next_bag(out_dir, args.resume))
     return GraphEngine(source=data.source, bag_path=bag, params_file=args.params_file,
                        max_in_flight=args.max_in_flight, stall_timeout_s=args.stall_timeout,
-                       executor=args.executor)
+                       executor=args.executor, workers=args.workers)
 
 
 def execute(args: argparse.Namespace, data: DataSet, grid: ParamGrid, *,

@@ -1,6 +1,7 @@
 # Copyright 2026 The fcw_ros Authors
 # SPDX-License-Identifier: Apache-2.0
-"""The ``graph`` engine: the five ROS 2 nodes composed in one process under one executor.
+"""The ``graph`` engine: the five ROS 2 nodes composed in one process under one executor
+(or one such graph per worker process, :mod:`fcw_ros.engines.graph_workers`).
 
 :func:`run_graph` creates case_player, sensor, fcw, driver_model and evaluator on a fresh
 context, plays every case through the whole grid and waits until every expected outcome
@@ -26,7 +27,7 @@ from fcw_ros.core.params import ParamGrid
 from fcw_ros.engines.base import EngineResult, Job, ProgressFn, RecordSink, StopFn
 from fcw_ros.io.params_file import load_params_file
 
-__all__ = ['GraphEngine', 'check_params_file', 'run_graph']
+__all__ = ['GraphEngine', 'check_params_file', 'graph_depth', 'run_graph']
 
 def _stage_of(key: str) -> str:
     """The node that takes a SPEC-models key: ``sensor.*`` the sensor, ``fcw.*``, ``system``
@@ -63,7 +64,13 @@ def _model_keys(grid: ParamGrid) -> dict[str, Any]:
 
 @dataclass
 class GraphEngine:
-    """The ``graph`` engine: options of :func:`run_graph` (see there)."""
+    """The ``graph`` engine: options of :func:`run_graph` (see there).
+
+    :param workers: worker processes, each with its own graph over a share of the cases
+        (:mod:`fcw_ros.engines.graph_workers`); None: one per core, fewer when there are
+        not :data:`~fcw_ros.engines.graph_workers.MIN_SHARD_CASES` cases for each; 1: the
+        graph in this process
+    """
 
     source: str = ''
     bag_path: str = ''
@@ -71,11 +78,24 @@ class GraphEngine:
     max_in_flight: int = 64
     stall_timeout_s: float = 60.0
     executor: str = 'events'
+    workers: int | None = 1
     name: str = 'graph'
 
     def run(self, job: Job, sink: RecordSink | None, *, progress: ProgressFn | None = None,
             stop: StopFn | None = None) -> EngineResult:
+        from fcw_ros.engines.graph_workers import graph_workers  # noqa: PLC0415
+
         # the keys of job.grid go to the nodes (as their parameters)
+        workers = graph_workers(self.workers, len(job.cases))
+        if workers > 1:
+            from fcw_ros.engines.graph_workers import run_graph_workers  # noqa: PLC0415
+
+            return run_graph_workers(
+                job.cases, job.grid, workers=workers, source=self.source, sink=sink,
+                bag_path=self.bag_path, params_file=self.params_file,
+                max_in_flight=self.max_in_flight, stall_timeout_s=self.stall_timeout_s,
+                executor=self.executor, progress=progress, stop=stop or (lambda: False),
+                keep=job.keep_records)
         return run_graph(job.cases, job.grid, source=self.source, sink=sink,
                          bag_path=self.bag_path, params_file=self.params_file,
                          max_in_flight=self.max_in_flight,
@@ -87,8 +107,8 @@ def run_graph(cases: Sequence[Case], grid: ParamGrid, *, source: str = '',
               sink: RecordSink | None = None, bag_path: str | Path = '',
               params_file: str | None = None, max_in_flight: int = 64,
               stall_timeout_s: float = 60.0, executor: str = 'events',
-              progress: ProgressFn | None = None, stop: StopFn = lambda: False
-              ) -> EngineResult:
+              progress: ProgressFn | None = None, stop: StopFn = lambda: False,
+              qos_depth: int | None = None) -> EngineResult:
     """The five nodes in this process under one executor; every case through the grid.
 
     :param cases: the cases, played in this order
@@ -102,6 +122,8 @@ def run_graph(cases: Sequence[Case], grid: ParamGrid, *, source: str = '',
     :param executor: ``'events'`` (rclpy's EventsExecutor) or ``'single'``
     :param progress: called with the number of cases finished so far
     :param stop: polled between callbacks; True ends the run early (SIGINT)
+    :param qos_depth: history depth of every topic (default: room for every case); the
+        workers of one run give the same (the bag records it in each file)
     """
     os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
     if params_file:   # every value of it, also those set here below (qos_depth): refused if bad
@@ -112,7 +134,8 @@ def run_graph(cases: Sequence[Case], grid: ParamGrid, *, source: str = '',
         stack.enter_context(tuned_gc())
         graph = _NodeGraph(stack, grid, collected.on_case, bag_path=str(bag_path),
                            params_file=params_file, max_in_flight=max_in_flight,
-                           depth=max(len(cases), max_in_flight, 1) + 8, executor=executor)
+                           depth=qos_depth or graph_depth(len(cases), max_in_flight),
+                           executor=executor)
         try:
             interrupted, stalled = graph.play(cases, source, collected, stop=stop,
                                               stall_timeout_s=stall_timeout_s,
@@ -126,6 +149,12 @@ def run_graph(cases: Sequence[Case], grid: ParamGrid, *, source: str = '',
     return EngineResult(records, collected.finished, collected.invalid, interrupted, stalled,
                         time.perf_counter() - start, messages,
                         str(bag_path) if bag_path else None)
+
+
+def graph_depth(n_cases: int, max_in_flight: int) -> int:
+    """The history depth of the graph's topics: room for every case of the run (the player
+    publishes at most ``max_in_flight`` ahead, but a slow subscriber must lose nothing)."""
+    return max(n_cases, max_in_flight, 1) + 8
 
 
 #: Finished cases whose records reach the sink in one write (the core engine writes a task

@@ -6,6 +6,7 @@ the sweep that started it): class, message and fields survive pickling."""
 from __future__ import annotations
 
 import pickle
+import re
 
 import pytest
 
@@ -24,5 +25,5 @@ def test_an_error_pickles_with_its_class_message_and_fields(error: FcwError) -> 
     assert type(back) is type(error)
     assert str(back) == str(error) and back.args == error.args
     assert vars(back) == vars(error)
-    with pytest.raises(type(error), match='.'):
+    with pytest.raises(type(error), match=re.escape(str(error))):
         raise back

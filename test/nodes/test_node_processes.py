@@ -94,10 +94,12 @@ def many_cases(tmp_path_factory: pytest.TempPathFactory) -> Path:
     return path
 
 
-def test_sigint_mid_sweep_then_resume(many_cases: Path, tmp_path: Path) -> None:
+@pytest.mark.parametrize('workers', ['1', '2'])
+def test_sigint_mid_sweep_then_resume(many_cases: Path, tmp_path: Path, workers: str) -> None:
+    """The graph in this process (``--workers 1``) and in two worker processes."""
     out = tmp_path / 'out'
     args = ['--cases', str(many_cases), '--out', str(out), '--fov', '30', '70', '--trigger',
-            '1.7', '2.6', '--reaction', '0.6', '1.2', '--quiet']
+            '1.7', '2.6', '--reaction', '0.6', '1.2', '--quiet', '--workers', workers]
     proc = subprocess.Popen([PYTHON, '-m', 'fcw_ros.app.sweep', *args, '--max-in-flight', '1',
                              '--executor', 'single'], env=subprocess_env(),
                             stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
@@ -128,10 +130,15 @@ def test_sigint_mid_sweep_then_resume(many_cases: Path, tmp_path: Path) -> None:
     with AnyReader([out / 'bag']) as reader:
         counts = {c.topic: c.msgcount for c in reader.connections}
         assert counts['/fcw/outcomes'] == len(done)
-    with open(out / 'bag' / 'bag.mcap', 'rb') as handle:
-        summary = make_reader(handle).get_summary()
-        assert summary is not None and summary.statistics is not None
-        assert summary.statistics.message_count == sum(counts.values())
+    files = sorted((out / 'bag').glob('*.mcap'))   # bag.mcap, or bag_0.mcap, bag_1.mcap
+    assert len(files) == int(workers)
+    in_files = 0
+    for file in files:
+        with open(file, 'rb') as handle:
+            summary = make_reader(handle).get_summary()
+            assert summary is not None and summary.statistics is not None
+            in_files += summary.statistics.message_count
+    assert in_files == sum(counts.values())
     # resume: the finished cases are kept, only the others run
     resumed = subprocess.run([PYTHON, '-m', 'fcw_ros.app.sweep', *args, '--resume'],
                              env=subprocess_env(), capture_output=True, text=True,
