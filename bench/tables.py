@@ -51,7 +51,8 @@ def _summary(figures: dict[str, Any]) -> list[str]:
     graph = figures.get('graph')
     if graph:
         lines.append(_row(
-            '`sweep` (the node graph, MCAP bag of every topic), end to end',
+            '`sweep` (the node graph, one per core over a share of the cases; MCAP bag of '
+            'every topic), end to end',
             f'{graph["value"]:.2f} s (min of {graph["runs"]}, median {graph["median_s"]:.2f} '
             f's; CPU {graph["cpu_s"]:.2f} s); graph / core in the same run '
             f'{graph["ratio_min"]:.2f}-{graph["ratio_median"]:.2f} (min-median per pair)',
