@@ -9,7 +9,8 @@ joins their bags into one (:func:`fcw_ros.io.bag.join_bag_parts`: one MCAP file 
 worker, read in case order).
 
 The workers are forked from this process after the cases are loaded and rclpy and the nodes
-are imported (nothing of ROS is initialised before the fork), so neither is done twice.
+are imported (nothing of ROS is initialised before the fork), so neither is done twice; in a
+process where ROS already ran they start from a forkserver instead (:func:`start_method`).
 Each worker's graph has DDS discovery off (``ROS_AUTOMATIC_DISCOVERY_RANGE=OFF``): its
 nodes share one participant and see only each other, so graphs of the same topics in
 several processes on one machine never exchange a message.
@@ -40,7 +41,7 @@ import numpy as np
 
 from fcw_ros.core.case import Case
 from fcw_ros.core.columns import join_records
-from fcw_ros.core.errors import FcwError, FormatError
+from fcw_ros.core.errors import FcwError, FormatError, OutputError
 from fcw_ros.core.evaluate import OutcomeRecord
 from fcw_ros.core.outputs import output_error
 from fcw_ros.core.params import ParamGrid
@@ -296,6 +297,8 @@ def run_graph_workers(cases: Sequence[Case], grid: ParamGrid, *, workers: int,
                        getattr(sink, 'prepare', None), graph_depth(len(cases), max_in_flight))
     stop_event = context.Event()
     shards: list[_Shard] = []
+    failed = True
+    messages = 0
     try:
         for k, (lo, hi) in enumerate(shard_bounds(cases, workers)):
             receive, send = context.Pipe(duplex=False)
@@ -312,11 +315,16 @@ def run_graph_workers(cases: Sequence[Case], grid: ParamGrid, *, workers: int,
                 send.close()
             shards.append(_Shard(k, lo, hi, process, receive, part))
         interrupted = _follow(shards, sink, progress, stop, stop_event, stall_timeout_s, keep)
+        failed = False
     finally:
         stop_event.set()
         _end(shards)
-    messages = join_bag_parts(bag, [s.part for s in shards if s.part is not None]) \
-        if bag is not None else 0
+        if bag is not None:   # also when a write failed here: the bag is whole
+            try:
+                messages = join_bag_parts(bag, [s.part for s in shards if s.part is not None])
+            except OutputError:
+                if not failed:
+                    raise
     for shard in shards:
         if shard.error is not None:
             raise shard.error

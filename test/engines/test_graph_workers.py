@@ -25,7 +25,7 @@ rclpy = pytest.importorskip('rclpy')
 from fcw_ros.app import sweep  # noqa: E402
 from fcw_ros.core.case import Case  # noqa: E402
 from fcw_ros.core.columns import join_records  # noqa: E402
-from fcw_ros.core.errors import FormatError, ParameterError  # noqa: E402
+from fcw_ros.core.errors import FormatError, OutputError, ParameterError  # noqa: E402
 from fcw_ros.core.evaluate import evaluate_cases_columns  # noqa: E402
 from fcw_ros.core.results import read_outcomes_csv  # noqa: E402
 from fcw_ros.engines import graph_workers  # noqa: E402
@@ -227,6 +227,21 @@ def test_an_error_in_a_worker_reaches_the_caller_whole(cases: list[Case],
     assert raised.value.name == 'sensor.visibility'   # the error itself, fields and all
     assert sink.parts == []
     assert not [p for p in (tmp_path / 'bag').iterdir() if p.is_dir()]   # nothing left over
+
+
+def test_a_write_that_fails_ends_the_workers_and_leaves_the_bag_whole(
+        cases: list[Case], tmp_path: Path) -> None:
+    class FullDisk(_Rows):
+        def write(self, records: Any) -> int:
+            raise OutputError(str(tmp_path / 'outcomes.csv'), 'No space left on device')
+
+    with pytest.raises(OutputError, match='No space left'):
+        run_graph_workers(cases, SMALL_GRID, workers=2, sink=FullDisk(),
+                          bag_path=tmp_path / 'bag')
+    assert not [c for c in multiprocessing.active_children() if c.name.startswith('fcw graph')]
+    assert (tmp_path / 'bag' / 'metadata.yaml').exists()
+    assert not [p for p in (tmp_path / 'bag').iterdir() if p.is_dir()]
+    assert read_bag(tmp_path / 'bag').problems == []
 
 
 def test_a_worker_that_dies_loses_only_its_unfinished_cases(cases: list[Case],
