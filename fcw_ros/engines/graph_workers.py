@@ -384,8 +384,8 @@ def _write_ready(shards: list[_Shard], writing: int, sink: RecordSink | None, ke
     for k, shard in enumerate(shards):
         if k > writing and not final:
             break
-        if shard.parts:
-            rows, shard.parts = join_records(*shard.parts), []
+        parts, shard.parts = shard.parts, []
+        for rows in parts:   # as they came: each with the text its worker prepared
             if sink is not None:
                 sink.write(rows)
             shard.written_ids.update(_case_ids(rows))
