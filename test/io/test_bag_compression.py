@@ -159,13 +159,19 @@ def test_parts_join_into_one_bag_read_file_by_file(tmp_path: Path) -> None:
         assert reader.message_count == 6 and sum(1 for _ in reader.messages()) == 6
 
 
-def test_a_part_never_closed_is_joined_and_read_to_its_last_whole_chunk(
+def test_a_part_cut_short_is_joined_and_read_to_its_last_whole_chunk(
         tmp_path: Path) -> None:
     bag = tmp_path / 'bag'
     bag.mkdir()
     _write(bag / 'part_0')
     _write(bag / 'part_1')
-    (bag / 'part_1' / 'metadata.yaml').unlink()   # as if its process was killed
+    (bag / 'part_1' / 'metadata.yaml').unlink()   # as if its process was killed ...
+    mcap = bag / 'part_1' / 'part_1.mcap'
+    data = mcap.read_bytes()
+    mcap.write_bytes(data[:len(data) * 2 // 3])   # ... while it wrote: no summary, a cut chunk
     assert bagio.join_bag_parts(bag, [bag / 'part_0', bag / 'part_1']) == N_MESSAGES
     contents = bagio.read_bag(bag)
-    assert len(contents.messages) == 2 * N_MESSAGES and contents.problems == []
+    kept = len(contents.messages) - N_MESSAGES   # of the cut file: its whole chunks
+    assert 0 < kept < N_MESSAGES and not contents.complete
+    assert len(contents.problems) == 1 and 'bag_1.mcap' in str(contents.problems[0])
+    assert 'damaged from byte' in str(contents.problems[0])
