@@ -123,6 +123,22 @@ def test_workers_give_the_tables_of_the_core_byte_for_byte(workers_run: Path,
     assert run['counts']['missing'] == 0 and run['counts']['records'] == N_CASES * 8
 
 
+def test_workers_equal_the_core_with_model_axes_and_parquet(case_file: Path,
+                                                           tmp_path: Path) -> None:
+    from fcw_ros.io.results import read_outcomes_parquet
+
+    extra = ['--grid', 'sensor.confirm_frames=1,3', '--set', 'system=fcw+aeb',
+             '--format', 'parquet']
+    for engine, out in (('core', tmp_path / 'core'), ('graph', tmp_path / 'graph')):
+        assert sweep.main(['--cases', str(case_file), '--out', str(out), '--quiet',
+                           '--engine', engine, '--workers', '2', *GRID_ARGS, *extra]) == EXIT_OK
+    for name in ('summary.csv', 'table1.txt'):
+        assert (tmp_path / 'graph' / name).read_bytes() == (tmp_path / 'core' / name).read_bytes()
+    rows = read_outcomes_parquet(tmp_path / 'graph' / 'outcomes.parquet')
+    assert len(rows) == N_CASES * 8 * 2
+    assert list(rows) == list(read_outcomes_parquet(tmp_path / 'core' / 'outcomes.parquet'))
+
+
 def test_the_bag_is_one_file_per_worker_read_in_case_order(workers_run: Path,
                                                            cases: list[Case]) -> None:
     bag = workers_run / 'bag'
