@@ -108,7 +108,7 @@ def run_graph(cases: Sequence[Case], grid: ParamGrid, *, source: str = '',
               params_file: str | None = None, max_in_flight: int = 64,
               stall_timeout_s: float = 60.0, executor: str = 'events',
               progress: ProgressFn | None = None, stop: StopFn = lambda: False,
-              qos_depth: int | None = None) -> EngineResult:
+              share: tuple[int, int] | None = None) -> EngineResult:
     """The five nodes in this process under one executor; every case through the grid.
 
     :param cases: the cases, played in this order
@@ -122,8 +122,10 @@ def run_graph(cases: Sequence[Case], grid: ParamGrid, *, source: str = '',
     :param executor: ``'events'`` (rclpy's EventsExecutor) or ``'single'``
     :param progress: called with the number of cases finished so far
     :param stop: polled between callbacks; True ends the run early (SIGINT)
-    :param qos_depth: history depth of every topic (default: room for every case); the
-        workers of one run give the same (the bag records it in each file)
+    :param share: (index of the first case, cases of the whole run) when ``cases`` are one
+        worker's share of a larger run (:mod:`fcw_ros.engines.graph_workers`): the scenario
+        messages then carry the run's indices and count, and every topic the run's history
+        depth, as in one graph of the whole run (the bag records both in each file)
     """
     os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
     if params_file:   # every value of it, also those set here below (qos_depth): refused if bad
@@ -134,10 +136,11 @@ def run_graph(cases: Sequence[Case], grid: ParamGrid, *, source: str = '',
         stack.enter_context(tuned_gc())
         graph = _NodeGraph(stack, grid, collected.on_case, bag_path=str(bag_path),
                            params_file=params_file, max_in_flight=max_in_flight,
-                           depth=qos_depth or graph_depth(len(cases), max_in_flight),
+                           depth=graph_depth(share[1] if share else len(cases),
+                                             max_in_flight),
                            executor=executor)
         try:
-            interrupted, stalled = graph.play(cases, source, collected, stop=stop,
+            interrupted, stalled = graph.play(cases, source, collected, share=share, stop=stop,
                                               stall_timeout_s=stall_timeout_s,
                                               progress=progress)
         finally:   # the finished cases written whatever ended the run
@@ -295,6 +298,7 @@ class _NodeGraph:
                 and self.evaluator.publisher.get_subscription_count() >= 1)
 
     def play(self, cases: Sequence[Case], source: str, collected: _Collected, *,
+             share: tuple[int, int] | None,
              stop: StopFn, stall_timeout_s: float,
              progress: ProgressFn | None) -> tuple[bool, bool]:
         """Play the cases and spin until each has its outcome, ``stop`` or a stall.
@@ -310,7 +314,8 @@ class _NodeGraph:
                     restart()
             return ok
 
-        self.player.play(cases, source=source, ready=ready)
+        first, count = share if share is not None else (0, None)
+        self.player.play(cases, source=source, ready=ready, first_index=first, count=count)
         collected.last_news = time.monotonic()
         while len(collected.finished) < len(cases):
             failure = collected.write_failed or self.evaluator.fatal

@@ -46,7 +46,7 @@ from fcw_ros.core.evaluate import OutcomeRecord
 from fcw_ros.core.outputs import output_error
 from fcw_ros.core.params import ParamGrid
 from fcw_ros.engines.base import EngineResult, ProgressFn, RecordSink, StopFn
-from fcw_ros.engines.graph import graph_depth, run_graph
+from fcw_ros.engines.graph import run_graph
 
 __all__ = ['MAX_GRAPH_WORKERS', 'MIN_SHARD_CASES', 'OCCLUDER_WORK', 'case_work',
            'graph_workers', 'run_graph_workers', 'shard_bounds']
@@ -116,7 +116,8 @@ class _Options:
     stall_timeout_s: float
     executor: str
     prepare: Any
-    qos_depth: int
+    count: int
+    """the cases of the whole run"""
 
 
 @dataclass
@@ -191,8 +192,8 @@ class _Orphaned:
         return self._gone
 
 
-def _worker(cases: Sequence[Case], options: _Options, part: Path | None, conn: Connection,
-            stop_event: Any) -> None:
+def _worker(cases: Sequence[Case], first: int, options: _Options, part: Path | None,
+            conn: Connection, stop_event: Any) -> None:
     """A worker process: the graph over its cases; every row and the end sent on ``conn``."""
     from fcw_ros.process.signals import StopFlag  # noqa: PLC0415
 
@@ -206,7 +207,7 @@ def _worker(cases: Sequence[Case], options: _Options, part: Path | None, conn: C
             max_in_flight=options.max_in_flight, stall_timeout_s=options.stall_timeout_s,
             executor=options.executor, progress=_PipeProgress(conn),
             stop=lambda: flag.is_set() or stop_event.is_set() or orphaned(),
-            qos_depth=options.qos_depth)
+            share=(first, options.count))
         conn.send(('done', {'finished': result.finished_ids, 'invalid': result.invalid,
                             'interrupted': result.interrupted, 'stalled': result.stalled,
                             'messages': result.messages, 'notes': result.notes}))
@@ -294,7 +295,7 @@ def run_graph_workers(cases: Sequence[Case], grid: ParamGrid, *, workers: int,
         except OSError as exc:
             raise output_error(bag, exc) from None
     options = _Options(grid, source, params_file, max_in_flight, stall_timeout_s, executor,
-                       getattr(sink, 'prepare', None), graph_depth(len(cases), max_in_flight))
+                       getattr(sink, 'prepare', None), len(cases))
     stop_event = context.Event()
     shards: list[_Shard] = []
     failed = True
@@ -305,7 +306,7 @@ def run_graph_workers(cases: Sequence[Case], grid: ParamGrid, *, workers: int,
             part = bag / f'part_{k}' if bag is not None else None
             process = context.Process(
                 target=_worker, name=f'fcw graph {k}', daemon=True,
-                args=(cases[lo:hi], options, part, send, stop_event))
+                args=(cases[lo:hi], lo, options, part, send, stop_event))
             try:
                 process.start()
             except OSError as exc:   # no process left, a forkserver that died ...

@@ -166,6 +166,7 @@ class CasePlayerNode(ValidatedNode):
         self.outcome_subscription = self.create_subscription(
             Outcomes, OUTCOMES_TOPIC, self.on_outcomes, self.qos, raw=True)
         self.cases: list[Case] = []
+        self._first_index, self._count = 0, 0   # set by play()
         self.source = ''
         self.done = Future()
         self.published = 0
@@ -209,16 +210,21 @@ class CasePlayerNode(ValidatedNode):
     # ------------------------------------------------------------------ control
 
     def play(self, cases: Sequence[Case], *, source: str = '',
-             ready: Callable[[], bool] | None = None) -> Future:
+             ready: Callable[[], bool] | None = None, first_index: int = 0,
+             count: int | None = None) -> Future:
         """Publish these cases as soon as the graph is ready.
 
         :param cases: the cases, published in this order (``index`` / ``count`` accordingly)
         :param source: the ``source`` label of the messages
         :param ready: optional readiness test replacing the subscriber checks (the sweep
             passes one that looks at every publisher of the graph it built)
+        :param first_index: the ``index`` of the first case, and ``count`` the cases of the
+            whole run (default: these cases), when they are one share of a larger run
         :returns: :attr:`done`, completed when every case has been answered
         """
         self.cases = list(cases)
+        self._first_index = first_index
+        self._count = len(self.cases) if count is None else count
         self.source = source
         self._ready = ready
         self._playing = True
@@ -270,7 +276,8 @@ class CasePlayerNode(ValidatedNode):
 
     def _publish(self, index: int) -> None:
         case = self.cases[index]
-        raw = encode_scenario(case, index=index, count=len(self.cases), source=self.source,
+        raw = encode_scenario(case, index=self._first_index + index, count=self._count,
+                              source=self.source,
                               frame_id=self.p['frame_id'], stamp=self.stamp_pair())
         # the nodes of this process (the sweep's graph) get the case without validating it
         # again; those of other processes decode and validate the message themselves

@@ -148,6 +148,10 @@ def test_the_bag_is_one_file_per_worker_read_in_case_order(workers_run: Path,
     assert contents.problems == [] and contents.complete
     counts = collections.Counter(m.topic for m in contents.messages)
     assert counts == {topic: N_CASES for topic in FCW_TOPICS}
+    # the scenarios carry the run's index and count, as from one graph of the whole run
+    scenarios = [m.message for m in contents.messages if m.topic == '/fcw/scenario']
+    assert [m.index for m in scenarios] == list(range(N_CASES))
+    assert {m.count for m in scenarios} == {N_CASES}
     loaded = read_scenarios(bag)
     assert loaded.errors == []
     assert [c.case_id for c in loaded.cases] == [c.case_id for c in cases]
