@@ -54,7 +54,8 @@ __all__ = ['MAX_GRAPH_WORKERS', 'MIN_SHARD_CASES', 'OCCLUDER_WORK', 'case_work',
 #: Fewest cases a worker graph is started for: a worker costs about 0.3 s of start-up
 #: (its nodes, DDS participant and bag), about a hundred cases' work in the graph.
 MIN_SHARD_CASES = 256
-#: Most worker graphs by default (one per core up to this).
+#: Most worker graphs by default (one per core up to this). Assumed, not measured beyond the
+#: 2-core machine: each worker is a DDS participant, its executor and its own bag file.
 MAX_GRAPH_WORKERS = 8
 #: Seconds a worker is given to end after it was asked to stop, before it is terminated.
 STOP_GRACE_S = 30.0
