@@ -159,7 +159,7 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument('--no-bag', action='store_true',
                         help='graph engine: do not record the MCAP bag')
     parser.add_argument('--max-in-flight', type=int, default=64, metavar='N',
-                        help='graph engine: cases in the graph at once (default: %(default)s)')
+                        help='graph engine: cases in each graph at once (default: %(default)s)')
     parser.add_argument('--stall-timeout', type=float, default=60.0, metavar='S',
                         help='graph engine: give up when no outcome comes for S seconds, '
                              f'> {STALL_TIMEOUT_RANGE_S[0]:g} and <= '
