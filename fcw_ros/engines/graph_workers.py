@@ -41,7 +41,7 @@ import numpy as np
 
 from fcw_ros.core.case import Case
 from fcw_ros.core.columns import join_records
-from fcw_ros.core.errors import FcwError, FormatError, OutputError
+from fcw_ros.core.errors import FcwError, OutputError
 from fcw_ros.core.evaluate import OutcomeRecord
 from fcw_ros.core.outputs import output_error
 from fcw_ros.core.params import ParamGrid
@@ -209,9 +209,10 @@ def _worker(cases: Sequence[Case], first: int, options: _Options, part: Path | N
             executor=options.executor, progress=_PipeProgress(conn),
             stop=lambda: flag.is_set() or stop_event.is_set() or orphaned(),
             share=(first, options.count))
+        # (its bag's message count is the joined bag's, read by the parent)
         conn.send(('done', {'finished': result.finished_ids, 'invalid': result.invalid,
                             'interrupted': result.interrupted, 'stalled': result.stalled,
-                            'messages': result.messages, 'notes': result.notes}))
+                            'notes': result.notes}))
     except BaseException as exc:  # noqa: BLE001 (sent to the parent, which raises it)
         with contextlib.suppress(Exception):
             conn.send(('error', exc if isinstance(exc, FcwError) else
@@ -278,7 +279,7 @@ def run_graph_workers(cases: Sequence[Case], grid: ParamGrid, *, workers: int,
     :raises FcwError: what a worker raised (a bad node parameter, a full disk), after the
         rows of every finished case were written
     """
-    from fcw_ros.io.bag import join_bag_parts  # noqa: PLC0415
+    from fcw_ros.io.bag import check_new_bag, join_bag_parts  # noqa: PLC0415
 
     start = time.perf_counter()
     method = start_method()
@@ -289,8 +290,7 @@ def run_graph_workers(cases: Sequence[Case], grid: ParamGrid, *, workers: int,
         context.set_forkserver_preload(list(PRELOAD))
     bag = Path(bag_path) if bag_path else None
     if bag is not None:
-        if bag.exists():   # as the evaluator node refuses it
-            raise FormatError(str(bag), 'bag directory exists already; choose a new bag_path')
+        check_new_bag(bag)   # as the evaluator node refuses it
         try:
             bag.mkdir(parents=True)
         except OSError as exc:

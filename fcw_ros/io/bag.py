@@ -50,6 +50,7 @@ __all__ = [
     'BagMessage',
     'BagRecorder',
     'fcw_typestore',
+    'check_new_bag',
     'iter_bag_messages',
     'join_bag_parts',
     'msg_definition_dir',
@@ -330,6 +331,16 @@ def write_scenario_bag(path: str | os.PathLike[str], cases: Sequence[Case], *,
                 case, index=i, count=len(cases), source=source,
                 stamp=divmod(stamp_ns, 1_000_000_000)), stamp_ns)
     return len(cases)
+
+
+def check_new_bag(path: str | os.PathLike[str]) -> None:
+    """Refuse a bag directory that exists already (a bag is never written over).
+
+    :raises FormatError: naming the directory
+    """
+    if Path(path).exists():
+        raise FormatError(os.fspath(path), 'bag directory exists already; choose a new '
+                          'bag_path')
 
 
 def join_bag_parts(path: str | os.PathLike[str], parts: Sequence[str | os.PathLike[str]]

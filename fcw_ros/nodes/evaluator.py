@@ -49,7 +49,7 @@ from fcw_msgs.msg import BrakeCommands, Detections, Outcomes, Scenario, Warnings
 from fcw_ros.core.case import Case
 from fcw_ros.core.columns import Coded, join_records, OutcomeColumns
 from fcw_ros.core.driver import BrakeCommand
-from fcw_ros.core.errors import CaseError, FcwError, FormatError, OutputError, ParameterError
+from fcw_ros.core.errors import CaseError, FcwError, OutputError, ParameterError
 from fcw_ros.core.evaluate import OutcomeRecord
 from fcw_ros.core.fcw import Warning
 from fcw_ros.core.models import PAPER, value_text
@@ -68,6 +68,7 @@ from fcw_ros.core.uncertainty import BenefitOptions, summarize_with_benefit
 from fcw_ros.io.bag import (
     BagRecorder,
     BRAKE_COMMANDS_TOPIC,
+    check_new_bag,
     DETECTIONS_TOPIC,
     FCW_TOPICS,
     OUTCOMES_TOPIC,
@@ -286,9 +287,7 @@ class EvaluatorNode(ValidatedNode):
                     self._preloaded_types = read_road_users_csv(beside)
             self.writer = OutcomeWriter(path, append=p['append'])
         if p['bag_path']:
-            if Path(p['bag_path']).exists():
-                raise FormatError(p['bag_path'], 'bag directory exists already; choose a new '
-                                  'bag_path')
+            check_new_bag(p['bag_path'])
             self.bag = BagRecorder(p['bag_path'], FCW_TOPICS, qos_depth=p['qos_depth'])
         self.publisher = self.create_publisher(Outcomes, OUTCOMES_TOPIC, qos)
         self._inputs = [
