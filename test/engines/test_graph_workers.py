@@ -63,20 +63,21 @@ def case_file(cases: list[Case], tmp_path_factory: pytest.TempPathFactory) -> Pa
     return path
 
 
+def _swept(case_file: Path, out: Path, *options: str) -> Path:
+    """``sweep`` of the case file over GRID_ARGS into ``out`` (it must succeed)."""
+    assert sweep.main(['--cases', str(case_file), '--out', str(out), '--quiet', *GRID_ARGS,
+                       *options]) == EXIT_OK
+    return out
+
+
 @pytest.fixture(scope='module')
 def core_run(case_file: Path, tmp_path_factory: pytest.TempPathFactory) -> Path:
-    out = tmp_path_factory.mktemp('core')
-    assert sweep.main(['--cases', str(case_file), '--out', str(out), '--quiet',
-                       '--engine', 'core', *GRID_ARGS]) == EXIT_OK
-    return out
+    return _swept(case_file, tmp_path_factory.mktemp('core'), '--engine', 'core')
 
 
 @pytest.fixture(scope='module')
 def workers_run(case_file: Path, tmp_path_factory: pytest.TempPathFactory) -> Path:
-    out = tmp_path_factory.mktemp('workers')
-    assert sweep.main(['--cases', str(case_file), '--out', str(out), '--quiet',
-                       '--workers', '3', *GRID_ARGS]) == EXIT_OK
-    return out
+    return _swept(case_file, tmp_path_factory.mktemp('workers'), '--workers', '3')
 
 
 # ---------------------------------------------------------------------- shares and counts
@@ -129,9 +130,8 @@ def test_workers_equal_the_core_with_model_axes_and_parquet(case_file: Path,
 
     extra = ['--grid', 'sensor.confirm_frames=1,3', '--set', 'system=fcw+aeb',
              '--format', 'parquet']
-    for engine, out in (('core', tmp_path / 'core'), ('graph', tmp_path / 'graph')):
-        assert sweep.main(['--cases', str(case_file), '--out', str(out), '--quiet',
-                           '--engine', engine, '--workers', '2', *GRID_ARGS, *extra]) == EXIT_OK
+    for engine in ('core', 'graph'):
+        _swept(case_file, tmp_path / engine, '--engine', engine, '--workers', '2', *extra)
     for name in ('summary.csv', 'table1.txt'):
         assert (tmp_path / 'graph' / name).read_bytes() == (tmp_path / 'core' / name).read_bytes()
     rows = read_outcomes_parquet(tmp_path / 'graph' / 'outcomes.parquet')
@@ -181,8 +181,7 @@ def test_a_fresh_run_removes_the_parts_a_killed_run_left(case_file: Path, core_r
     left = tmp_path / 'bag' / 'part_0'
     left.mkdir(parents=True)
     (left / 'part_0.mcap').write_bytes((workers_run / 'bag' / 'bag_0.mcap').read_bytes())
-    assert sweep.main(['--cases', str(case_file), '--out', str(tmp_path), '--quiet',
-                       '--workers', '2', *GRID_ARGS]) == EXIT_OK
+    _swept(case_file, tmp_path, '--workers', '2')
     assert not left.exists() and read_bag(tmp_path / 'bag').problems == []
     assert (tmp_path / 'outcomes.csv').read_bytes() == (core_run / 'outcomes.csv').read_bytes()
 
