@@ -3,9 +3,9 @@
 """MCAP bags of the /fcw topics in rosbag2 layout (a directory with ``metadata.yaml``).
 
 Writing uses ``rosbags`` (:class:`rosbags.rosbag2.Writer` with the MCAP storage plugin);
-every connection carries the full ``ros2msg`` definition of its type (``fcw_msgs`` from
-the project's .msg files on top of the ROS 2 Jazzy standard types), so any MCAP or
-rosbag2 tool can decode the bag without the project installed.
+every connection carries the full ``ros2msg`` definition of its type (``fcw_msgs`` and the
+standard types they nest, from the project's field tables of the .msg files), so any MCAP
+or rosbag2 tool can decode the bag without the project installed.
 
 Reading accepts a rosbag2 directory or a bare ``.mcap`` file; messages are decoded
 with the definitions embedded in the bag (falling back to the project's), without
@@ -37,6 +37,7 @@ if TYPE_CHECKING:   # rosbags is imported where a bag is written or read (start-
     from rosbags.rosbag2 import Writer
     from rosbags.typesys.store import Typestore
 from fcw_ros.io.msgs import msg_definition_dir
+from fcw_ros.io.msgs.schema import fcw_message_types, Field, MsgType
 
 __all__ = [
     'BRAKE_COMMANDS_TOPIC',
@@ -49,6 +50,7 @@ __all__ = [
     'BagContents',
     'BagMessage',
     'BagRecorder',
+    'NotConvertibleError',
     'fcw_typestore',
     'check_new_bag',
     'iter_bag_messages',
@@ -57,6 +59,7 @@ __all__ = [
     'read_bag',
     'read_outcomes',
     'read_scenarios',
+    'rosbags_fielddefs',
     'write_scenario_bag',
 ]
 
@@ -82,13 +85,81 @@ BAG_VERSION: Literal[8] = 8
 
 @functools.lru_cache(maxsize=1)
 def fcw_typestore() -> Typestore:
-    """The ROS 2 Jazzy type store with the ``fcw_msgs`` types registered."""
+    """A rosbags type store of the ``fcw_msgs`` types and the standard types they use
+    (``std_msgs/Header``, ``builtin_interfaces/Time``, ``geometry_msgs/Pose``, ...).
+
+    Its field definitions are those of the project's field tables
+    (:func:`~fcw_ros.io.msgs.schema.fcw_message_types`, the tables the codec is compiled
+    from), so building it neither imports rosbags' ROS 2 Jazzy store nor parses the .msg
+    files a second time (0.13 s at the start of every bag writer, about 0.01 s now).
+    rosbags' own parser on the .msg files gives the same definitions, the same embedded
+    ``ros2msg`` text and the same RIHS01 hashes (test/io/test_bag_io.py); a table this
+    conversion does not cover (bounded strings or sequences, ``byte`` and ``char``) falls
+    back to that parser on top of the Jazzy store.
+    """
+    from rosbags.typesys import get_typestore, Stores  # noqa: PLC0415
+
+    try:
+        types = rosbags_fielddefs(fcw_message_types())
+    except NotConvertibleError:
+        return _parsed_typestore()
+    store = get_typestore(Stores.EMPTY)
+    store.register(types)
+    return store
+
+
+class NotConvertibleError(Exception):
+    """A field table that :func:`rosbags_fielddefs` does not convert."""
+
+
+def rosbags_fielddefs(tables: Iterable[MsgType]) -> dict[str, Any]:
+    """The rosbags field definitions (``{name: (constants, fields)}``) of some field
+    tables and of every type nested in them.
+
+    :raises NotConvertibleError: for a bounded string or sequence, or ``byte`` / ``char``
+        (which rosbags' parser renames)
+    """
+    from rosbags.typesys.base import Nodetype  # noqa: PLC0415
+
+    out: dict[str, Any] = {}
+
+    def element(item: Field) -> tuple[Any, Any]:
+        if item.nested is not None:
+            visit(item.nested)
+            return (Nodetype.NAME, item.nested.name)
+        if item.type in ('byte', 'char'):
+            raise NotConvertibleError(item.type)
+        return (Nodetype.BASE, (item.type, 0))
+
+    def visit(table: MsgType) -> None:
+        if table.name in out:
+            return
+        fields = []
+        for item in table.fields:
+            if item.bound is not None:
+                raise NotConvertibleError(f'{table.name}.{item.name}')
+            kind = element(item)
+            if item.sequence:
+                kind = (Nodetype.SEQUENCE, (kind, 0))
+            elif item.length is not None:
+                kind = (Nodetype.ARRAY, (kind, item.length))
+            fields.append((item.name, kind))
+        out[table.name] = ([(name, type_name, value)
+                            for name, type_name, value in table.constants], fields)
+
+    for table in tables:
+        visit(table)
+    return out
+
+
+def _parsed_typestore() -> Typestore:
+    """The ``fcw_msgs`` types parsed from their .msg files by rosbags, on top of the ROS 2
+    Jazzy store (the fallback of :func:`fcw_typestore`)."""
     from rosbags.typesys import get_types_from_msg, get_typestore, Stores  # noqa: PLC0415
 
     store = get_typestore(Stores.ROS2_JAZZY)
-    directory = msg_definition_dir()
     types: dict[str, Any] = {}
-    for path in sorted(directory.glob('*.msg')):
+    for path in sorted(msg_definition_dir().glob('*.msg')):
         types.update(get_types_from_msg(path.read_text(encoding='utf-8'),
                                         f'fcw_msgs/msg/{path.stem}'))
     store.register(types)

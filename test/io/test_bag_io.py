@@ -16,6 +16,7 @@ from mcap.reader import make_reader
 from mcap_ros2.decoder import DecoderFactory
 from rclpy.serialization import serialize_message
 from rosbags.highlevel import AnyReader
+from rosbags.typesys import get_types_from_msg
 
 import fcw_msgs
 from fcw_ros.core.errors import FormatError
@@ -90,6 +91,36 @@ def test_definitions_hash_like_ros(tmp_path: Path) -> None:
         ros_hash = next(h['hash_string'] for h in desc['type_hashes']
                         if h['type_name'] == f'fcw_msgs/msg/{name}')
         assert store.hash_rihs01(f'fcw_msgs/msg/{name}') == ros_hash
+
+
+def test_typestore_from_the_field_tables_equals_rosbags_parser() -> None:
+    """fcw_typestore converts the project's field tables; rosbags' own parser on the .msg
+    files (on its Jazzy store) gives the same definitions of every fcw type and of the
+    standard types they nest, so the same ros2msg text and hash go into every bag."""
+    ours, parsed = bagio.fcw_typestore(), bagio._parsed_typestore()
+    names = [f'fcw_msgs/msg/{path.stem}' for path in
+             sorted(bagio.msg_definition_dir().glob('*.msg'))]
+    assert len(names) >= 16 and set(names) <= set(ours.fielddefs)
+    assert 'geometry_msgs/msg/Pose' in ours.fielddefs   # nested in StreamObject
+    for name in ours.fielddefs:
+        assert ours.fielddefs[name] == parsed.fielddefs[name], name
+    for name in names:
+        assert ours.generate_msgdef(name) == parsed.generate_msgdef(name), name
+        assert ours.hash_rihs01(name) == parsed.hash_rihs01(name), name
+
+
+def test_tables_rosbags_renames_are_not_converted() -> None:
+    """Fixed arrays, sequences and constants convert as rosbags' parser reads them; a
+    bounded string or sequence or a byte field is left to that parser (fcw_typestore's
+    fallback), which writes them its own way."""
+    from fcw_ros.io.msgs.schema import parse_msg
+
+    for text in ('string<=8 name\n', 'float64[<=3] xs\n', 'byte b\n'):
+        with pytest.raises(bagio.NotConvertibleError):
+            bagio.rosbags_fielddefs([parse_msg(text, 'x_msgs/msg/Y')])
+    text = 'int32[3] a\nstring s\nuint8[] u\nfloat64 LIMIT=1.5\n'
+    assert (bagio.rosbags_fielddefs([parse_msg(text, 'x_msgs/msg/Y')])
+            == get_types_from_msg(text, 'x_msgs/msg/Y'))
 
 
 def test_read_scenarios_from_directory_and_bare_mcap(tmp_path: Path) -> None:
