@@ -51,6 +51,7 @@ __all__ = [
     'BagMessage',
     'BagRecorder',
     'NotConvertibleError',
+    'fcw_only_typestore',
     'fcw_typestore',
     'check_new_bag',
     'iter_bag_messages',
@@ -85,27 +86,54 @@ BAG_VERSION: Literal[8] = 8
 
 @functools.lru_cache(maxsize=1)
 def fcw_typestore() -> Typestore:
-    """A rosbags type store of the ``fcw_msgs`` types and the standard types they use
-    (``std_msgs/Header``, ``builtin_interfaces/Time``, ``geometry_msgs/Pose``, ...).
+    """The ROS 2 Jazzy type store with the ``fcw_msgs`` types registered.
 
-    Its field definitions are those of the project's field tables
-    (:func:`~fcw_ros.io.msgs.schema.fcw_message_types`, the tables the codec is compiled
-    from), so building it neither imports rosbags' ROS 2 Jazzy store nor parses the .msg
-    files a second time (0.13 s at the start of every bag writer, about 0.01 s now).
-    rosbags' own parser on the .msg files gives the same definitions, the same embedded
-    ``ros2msg`` text and the same RIHS01 hashes (test/io/test_bag_io.py); a table this
-    conversion does not cover (bounded strings or sequences, ``byte`` and ``char``) falls
-    back to that parser on top of the Jazzy store.
+    The ``fcw_msgs`` definitions are converted from the project's field tables
+    (:func:`rosbags_fielddefs` of :func:`~fcw_ros.io.msgs.schema.fcw_message_types`, the
+    tables the codec is compiled from) rather than parsed a second time by rosbags; rosbags'
+    parser gives the same definitions, ``ros2msg`` text and RIHS01 hashes
+    (test/io/test_bag_io.py) and stays the fallback for a table the conversion does not
+    cover.
     """
     from rosbags.typesys import get_typestore, Stores  # noqa: PLC0415
 
     try:
-        types = rosbags_fielddefs(fcw_message_types())
+        defs = rosbags_fielddefs(fcw_message_types())
     except NotConvertibleError:
-        return _parsed_typestore()
-    store = get_typestore(Stores.EMPTY)
-    store.register(types)
+        defs = _parsed_fielddefs()
+    store = get_typestore(Stores.ROS2_JAZZY)
+    store.register({name: value for name, value in defs.items()
+                    if name.startswith('fcw_msgs/')})
     return store
+
+
+@functools.lru_cache(maxsize=1)
+def fcw_only_typestore() -> Typestore:
+    """A type store of the ``fcw_msgs`` types and of the standard types they nest only
+    (``std_msgs/Header``, ``builtin_interfaces/Time``, ``geometry_msgs/Pose``, ...): what a
+    bag of the /fcw topics needs, without rosbags' Jazzy store (0.04 s to build, against
+    0.15 s for :func:`fcw_typestore` as it was, with rosbags' .msg parser, at the start of
+    every graph worker's bag writer). Its definitions are those of :func:`fcw_typestore`
+    (tested); a table the conversion does not cover gets :func:`fcw_typestore` itself.
+    """
+    from rosbags.typesys import get_typestore, Stores  # noqa: PLC0415
+
+    try:
+        defs = rosbags_fielddefs(fcw_message_types())
+    except NotConvertibleError:
+        return fcw_typestore()
+    store = get_typestore(Stores.EMPTY)
+    store.register(defs)
+    return store
+
+
+def _writer_typestore(msgtypes: Iterable[str]) -> Typestore:
+    """:func:`fcw_only_typestore` when it has every one of ``msgtypes``, else
+    :func:`fcw_typestore` (the stream engine's bag records standard topics too)."""
+    small = fcw_only_typestore()
+    if all(name in small.fielddefs for name in msgtypes):
+        return small
+    return fcw_typestore()
 
 
 class NotConvertibleError(Exception):
@@ -152,18 +180,16 @@ def rosbags_fielddefs(tables: Iterable[MsgType]) -> dict[str, Any]:
     return out
 
 
-def _parsed_typestore() -> Typestore:
-    """The ``fcw_msgs`` types parsed from their .msg files by rosbags, on top of the ROS 2
-    Jazzy store (the fallback of :func:`fcw_typestore`)."""
-    from rosbags.typesys import get_types_from_msg, get_typestore, Stores  # noqa: PLC0415
+def _parsed_fielddefs() -> dict[str, Any]:
+    """The ``fcw_msgs`` types as rosbags' parser reads their .msg files (the fallback of
+    :func:`rosbags_fielddefs`; nested standard types by name, from the Jazzy store)."""
+    from rosbags.typesys import get_types_from_msg  # noqa: PLC0415
 
-    store = get_typestore(Stores.ROS2_JAZZY)
     types: dict[str, Any] = {}
     for path in sorted(msg_definition_dir().glob('*.msg')):
         types.update(get_types_from_msg(path.read_text(encoding='utf-8'),
                                         f'fcw_msgs/msg/{path.stem}'))
-    store.register(types)
-    return store
+    return types
 
 
 def reliable_qos(depth: int) -> Qos:
@@ -223,7 +249,8 @@ class BagRecorder:
 
     :param path: the bag directory to create (it holds ``<name>.mcap`` and ``metadata.yaml``)
     :param topics: topic -> message type (``pkg/msg/Name``) of every connection
-    :param typestore: where the definitions come from (default :func:`fcw_typestore`)
+    :param typestore: where the definitions come from (default :func:`fcw_only_typestore`
+        when it has every topic's type, else :func:`fcw_typestore`)
     :param qos_depth: history depth recorded in the offered QoS profiles
     :param custom_data: string key/values stored in ``metadata.yaml``
     :param chunk_each: one MCAP chunk per message (damage then costs one message, not the
@@ -258,7 +285,7 @@ class BagRecorder:
         if compression not in CHUNK_COMPRESSIONS:
             raise FormatError(str(self.path), f'unknown chunk compression {compression!r} '
                               f'(one of {CHUNK_COMPRESSIONS})')
-        store = typestore or fcw_typestore()
+        store = typestore or _writer_typestore(topics.values())
         self._writer: Writer | None = Writer(self.path, version=BAG_VERSION,
                                              storage_plugin=StoragePlugin.MCAP)
         if compression == 'zstd':

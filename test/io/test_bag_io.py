@@ -94,19 +94,45 @@ def test_definitions_hash_like_ros(tmp_path: Path) -> None:
 
 
 def test_typestore_from_the_field_tables_equals_rosbags_parser() -> None:
-    """fcw_typestore converts the project's field tables; rosbags' own parser on the .msg
-    files (on its Jazzy store) gives the same definitions of every fcw type and of the
-    standard types they nest, so the same ros2msg text and hash go into every bag."""
-    ours, parsed = bagio.fcw_typestore(), bagio._parsed_typestore()
+    """The fcw types are converted from the project's field tables; rosbags' own parser on
+    the .msg files (on its Jazzy store) gives the same definitions of every fcw type and of
+    the standard types they nest, so the same ros2msg text and hash go into every bag,
+    whichever of the two stores wrote it."""
+    from rosbags.typesys import get_typestore, Stores
+
+    parsed = get_typestore(Stores.ROS2_JAZZY)
+    parsed.register(bagio._parsed_fielddefs())
+    small, full = bagio.fcw_only_typestore(), bagio.fcw_typestore()
     names = [f'fcw_msgs/msg/{path.stem}' for path in
              sorted(bagio.msg_definition_dir().glob('*.msg'))]
-    assert len(names) >= 16 and set(names) <= set(ours.fielddefs)
-    assert 'geometry_msgs/msg/Pose' in ours.fielddefs   # nested in StreamObject
-    for name in ours.fielddefs:
-        assert ours.fielddefs[name] == parsed.fielddefs[name], name
+    assert len(names) >= 16 and set(names) <= set(small.fielddefs)
+    assert 'geometry_msgs/msg/Pose' in small.fielddefs   # nested in StreamObject
+    assert 'rosgraph_msgs/msg/Clock' not in small.fielddefs
+    assert 'rosgraph_msgs/msg/Clock' in full.fielddefs
+    for name in small.fielddefs:
+        assert small.fielddefs[name] == parsed.fielddefs[name] == full.fielddefs[name], name
     for name in names:
-        assert ours.generate_msgdef(name) == parsed.generate_msgdef(name), name
-        assert ours.hash_rihs01(name) == parsed.hash_rihs01(name), name
+        text = parsed.generate_msgdef(name, ros_version=2)
+        assert (small.generate_msgdef(name, ros_version=2) == text
+                == full.generate_msgdef(name, ros_version=2)), name
+        assert small.hash_rihs01(name) == parsed.hash_rihs01(name) == full.hash_rihs01(name)
+
+
+def test_writer_takes_the_small_store_for_fcw_topics_only(tmp_path: Path) -> None:
+    """A bag of the /fcw topics is written from fcw_only_typestore; one with a standard
+    topic beside them (the stream engine's /clock) from the Jazzy store."""
+    with bagio.BagRecorder(tmp_path / 'fcw'):
+        pass
+    with open(tmp_path / 'fcw' / 'fcw.mcap', 'rb') as handle:
+        schemas = make_reader(handle).get_summary().schemas.values()
+    full = bagio.fcw_typestore()
+    assert sorted(schema.name for schema in schemas) == sorted(bagio.FCW_TOPICS.values())
+    for schema in schemas:   # the definitions the Jazzy store would have written
+        assert (schema.data.decode()
+                == full.generate_msgdef(schema.name, ros_version=2)[0]), schema.name
+    assert bagio._writer_typestore(bagio.FCW_TOPICS.values()) is bagio.fcw_only_typestore()
+    assert (bagio._writer_typestore(['rosgraph_msgs/msg/Clock', 'fcw_msgs/msg/Scenario'])
+            is bagio.fcw_typestore())
 
 
 def test_tables_rosbags_renames_are_not_converted() -> None:
