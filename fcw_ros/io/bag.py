@@ -29,7 +29,7 @@ import zlib
 from fcw_ros.core.case import Case
 from fcw_ros.core.errors import CaseError, FcwError, FormatError
 from fcw_ros.core.outputs import output_error
-from fcw_ros.io.mcap_scan import add_chunk_crcs, scan_mcap
+from fcw_ros.io.mcap_scan import add_chunk_crcs, MAGIC, scan_mcap
 
 if TYPE_CHECKING:   # rosbags is imported where a bag is written or read (start-up of the
     # nodes that only name the topics: sensor, fcw, driver_model)
@@ -441,6 +441,14 @@ def check_new_bag(path: str | os.PathLike[str]) -> None:
                           'bag_path')
 
 
+def _has_magic(path: Path) -> bool:
+    try:
+        with open(path, 'rb') as handle:
+            return handle.read(len(MAGIC)) == MAGIC
+    except OSError:
+        return False
+
+
 def join_bag_parts(path: str | os.PathLike[str], parts: Sequence[str | os.PathLike[str]]
                    ) -> int:
     """Make one rosbag2 bag of several, each written by its own process: the MCAP file of
@@ -453,7 +461,7 @@ def join_bag_parts(path: str | os.PathLike[str], parts: Sequence[str | os.PathLi
 
     A part that was never closed (its process killed) has no ``metadata.yaml``: its file
     is listed without counts and read up to its last complete chunk (:func:`read_bag`); a
-    part without an MCAP file is left out.
+    part without an MCAP file, or killed before its file had the MCAP magic, is left out.
 
     :param path: the bag directory (it holds the part directories)
     :param parts: the part directories, each a rosbag2 bag of one MCAP file
@@ -470,7 +478,10 @@ def join_bag_parts(path: str | os.PathLike[str], parts: Sequence[str | os.PathLi
     try:
         for k, part in enumerate(Path(p) for p in parts):
             found = sorted(part.glob('*.mcap')) if part.is_dir() else []
+            if found and not (part / 'metadata.yaml').is_file() and not _has_magic(found[0]):
+                found = []   # its process killed before the file's first bytes were written
             if not found:
+                shutil.rmtree(part, ignore_errors=True)
                 continue
             name = f'{bag.name}_{k}.mcap'
             os.replace(found[0], bag / name)

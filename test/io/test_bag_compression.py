@@ -175,3 +175,19 @@ def test_a_part_cut_short_is_joined_and_read_to_its_last_whole_chunk(
     assert 0 < kept < N_MESSAGES and not contents.complete
     assert len(contents.problems) == 1 and 'bag_1.mcap' in str(contents.problems[0])
     assert 'damaged from byte' in str(contents.problems[0])
+
+
+@pytest.mark.parametrize('head', [b'', b'\x89MCA'])
+def test_a_part_killed_before_its_first_bytes_is_left_out(tmp_path: Path, head: bytes
+                                                          ) -> None:
+    """A worker killed as its writer opened the file leaves no MCAP magic in it (nothing,
+    or part of it): that part is left out, and the joined bag reads without it."""
+    bag = tmp_path / 'bag'
+    bag.mkdir()
+    _write(bag / 'part_0')
+    (bag / 'part_1').mkdir()
+    (bag / 'part_1' / 'part_1.mcap').write_bytes(head)
+    assert bagio.join_bag_parts(bag, [bag / 'part_0', bag / 'part_1']) == N_MESSAGES
+    assert sorted(p.name for p in bag.iterdir()) == ['bag_0.mcap', 'metadata.yaml']
+    contents = bagio.read_bag(bag)
+    assert contents.problems == [] and len(contents.messages) == N_MESSAGES
