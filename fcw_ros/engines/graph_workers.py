@@ -23,9 +23,10 @@ far stay, the run counts as stalled and ``--resume`` runs the rest.
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
 import contextlib
 from dataclasses import dataclass, field
+import gc
 import importlib
 import itertools
 import multiprocessing
@@ -254,6 +255,22 @@ def start_method() -> str:
     return 'fork'
 
 
+@contextlib.contextmanager
+def _frozen(freeze: bool) -> Iterator[None]:
+    """With ``freeze``, every object of this process out of the collector's reach while the
+    workers are forked: their first collection (``tuned_gc`` in ``run_graph``) would
+    otherwise write the header of every inherited object and so copy its page (39 ms per
+    worker after loading the default population; 0.5 ms frozen). CPython's ``gc.freeze``
+    documents this use; the objects are unfrozen here afterwards."""
+    if freeze:
+        gc.freeze()
+    try:
+        yield
+    finally:
+        if freeze:
+            gc.unfreeze()
+
+
 def _preload() -> None:
     """Import :data:`PRELOAD` here, before the fork (no ROS context is created: that
     happens in the workers)."""
@@ -302,20 +319,21 @@ def run_graph_workers(cases: Sequence[Case], grid: ParamGrid, *, workers: int,
     failed = True
     messages = 0
     try:
-        for k, (lo, hi) in enumerate(shard_bounds(cases, workers)):
-            receive, send = context.Pipe(duplex=False)
-            part = bag / f'part_{k}' if bag is not None else None
-            process = context.Process(
-                target=_worker, name=f'fcw graph {k}', daemon=True,
-                args=(cases[lo:hi], lo, options, part, send, stop_event))
-            try:
-                process.start()
-            except OSError as exc:   # no process left, a forkserver that died ...
-                raise FcwError(f'cannot start graph worker {k} ({method}): '
-                               f'{type(exc).__name__}: {exc}') from exc
-            finally:
-                send.close()
-            shards.append(_Shard(k, lo, hi, process, receive, part))
+        with _frozen(method == 'fork'):
+            for k, (lo, hi) in enumerate(shard_bounds(cases, workers)):
+                receive, send = context.Pipe(duplex=False)
+                part = bag / f'part_{k}' if bag is not None else None
+                process = context.Process(
+                    target=_worker, name=f'fcw graph {k}', daemon=True,
+                    args=(cases[lo:hi], lo, options, part, send, stop_event))
+                try:
+                    process.start()
+                except OSError as exc:   # no process left, a forkserver that died ...
+                    raise FcwError(f'cannot start graph worker {k} ({method}): '
+                                   f'{type(exc).__name__}: {exc}') from exc
+                finally:
+                    send.close()
+                shards.append(_Shard(k, lo, hi, process, receive, part))
         interrupted = _follow(shards, sink, progress, stop, stop_event, stall_timeout_s, keep)
         failed = False
     finally:

@@ -288,7 +288,15 @@ def test_a_worker_that_dies_loses_only_its_unfinished_cases(cases: list[Case],
 
 
 def test_workers_are_forked_only_from_a_process_where_no_ros_ran(tmp_path: Path) -> None:
-    # this test process has run rclpy contexts (and pytest-xdist's threads): a forkserver
+    # once a node ran in this process (the tests before may or may not have run one here):
+    # its DDS threads stay, so a forkserver
+    import rclpy
+    from rclpy.context import Context
+
+    context = Context()
+    rclpy.init(context=context)
+    rclpy.create_node('probe', context=context).destroy_node()
+    rclpy.shutdown(context=context)
     assert graph_workers.start_method() == 'forkserver'
     script = (
         'import rclpy\n'
@@ -308,6 +316,41 @@ def test_workers_are_forked_only_from_a_process_where_no_ros_ran(tmp_path: Path)
                           text=True, timeout=60, check=False)
     assert proc.returncode == 0, proc.stderr
     assert proc.stdout.split() == ['fork', 'forkserver', 'forkserver']
+
+
+def test_objects_are_frozen_while_the_workers_fork_only() -> None:
+    """_frozen keeps this process's objects out of the collector's reach while the workers
+    are forked (their first collection would copy every inherited page), and gives them back
+    afterwards, also when starting a worker failed."""
+    import gc
+
+    assert gc.get_freeze_count() == 0
+    with graph_workers._frozen(True):
+        assert gc.get_freeze_count() > 1000
+    assert gc.get_freeze_count() == 0
+    with pytest.raises(RuntimeError), graph_workers._frozen(True):
+        raise RuntimeError('no worker')
+    assert gc.get_freeze_count() == 0
+    with graph_workers._frozen(False):
+        assert gc.get_freeze_count() == 0
+
+
+def test_forked_workers_leave_the_parent_unfrozen(case_file: Path, tmp_path: Path) -> None:
+    """From a fresh process (forked workers), the rows equal the core's and nothing stays
+    frozen in the parent."""
+    script = (
+        'import gc, sys\n'
+        'from fcw_ros.engines.graph_workers import run_graph_workers, start_method\n'
+        'from fcw_ros.io.read import read_cases\n'
+        'from fcw_ros.core.params import PAPER_GRID\n'
+        'cases = list(read_cases(sys.argv[1]).cases)\n'
+        'print(start_method())\n'
+        'result = run_graph_workers(cases, PAPER_GRID, workers=2)\n'
+        'print(gc.get_freeze_count(), len(result.records))\n')
+    proc = subprocess.run([PYTHON, '-c', script, str(case_file)], env=subprocess_env(),
+                          capture_output=True, text=True, timeout=120, check=False)
+    assert proc.returncode == 0, proc.stderr
+    assert proc.stdout.split() == ['fork', '0', str(N_CASES * 36)]   # the paper grid
 
 
 @pytest.mark.slow
