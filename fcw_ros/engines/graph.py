@@ -183,6 +183,11 @@ class _Collected:
         self.write_failed: OutputError | None = None
         self.last_news = time.monotonic()
         self._unwritten: list[Sequence[OutcomeRecord]] = []
+        self._target: tuple[int, Any] | None = None
+
+    def when_finished(self, n_cases: int, future: Any) -> None:
+        """Complete ``future`` once ``n_cases`` cases are finished or a write failed."""
+        self._target = (n_cases, future)
 
     def on_case(self, result: Any) -> None:
         """The evaluator's callback (a :class:`fcw_ros.nodes.evaluator.CaseResult`)."""
@@ -196,6 +201,11 @@ class _Collected:
                 self.flush()
         if self.progress is not None:
             self.progress(len(self.finished))
+        if self._target is not None:
+            n_cases, future = self._target
+            if (len(self.finished) >= n_cases or self.write_failed is not None) \
+                    and not future.done():
+                future.set_result(True)
 
     def flush(self) -> None:
         """Write the records not written yet (one write; a failure is kept)."""
@@ -303,6 +313,11 @@ class _NodeGraph:
              progress: ProgressFn | None) -> tuple[bool, bool]:
         """Play the cases and spin until each has its outcome, ``stop`` or a stall.
 
+        The executor spins until every case is finished (``spin_until_future_complete``:
+        the events are dispatched in the executor, not one ``spin_once`` call from Python
+        each, which cost 0.2-0.3 s of a default sweep's 4.4 s), returning every 0.1 s at
+        most so that ``stop``, a node's fatal error and a stall are seen as before.
+
         :returns: (interrupted, stalled)
         :raises OutputError: a write failed (what was written stays)
         """
@@ -314,7 +329,11 @@ class _NodeGraph:
                     restart()
             return ok
 
+        from rclpy.task import Future  # noqa: PLC0415
+
         first, count = share if share is not None else (0, None)
+        all_done = Future()
+        collected.when_finished(len(cases), all_done)
         self.player.play(cases, source=source, ready=ready, first_index=first, count=count)
         collected.last_news = time.monotonic()
         while len(collected.finished) < len(cases):
@@ -325,7 +344,7 @@ class _NodeGraph:
                 return True, False
             if time.monotonic() - collected.last_news > stall_timeout_s:
                 return False, True
-            self.executor.spin_once(timeout_sec=0.1)
+            self.executor.spin_until_future_complete(all_done, timeout_sec=0.1)
         # the detections of the last cases may still be on their way to the bag
         settle_until = time.monotonic() + 2.0
         while not self.evaluator.recording_complete and time.monotonic() < settle_until:
