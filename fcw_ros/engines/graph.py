@@ -316,7 +316,8 @@ class _NodeGraph:
         The executor spins until every case is finished (``spin_until_future_complete``:
         the events are dispatched in the executor, not one ``spin_once`` call from Python
         each, which cost 0.2-0.3 s of a default sweep's 4.4 s), returning every 0.1 s at
-        most so that ``stop``, a node's fatal error and a stall are seen as before.
+        most so that ``stop``, a node's fatal error and a stall are seen within 0.1 s (a
+        failed write at once: it completes the future too).
 
         :returns: (interrupted, stalled)
         :raises OutputError: a write failed (what was written stays)
