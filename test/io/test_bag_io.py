@@ -118,6 +118,27 @@ def test_typestore_from_the_field_tables_equals_rosbags_parser() -> None:
         assert small.hash_rihs01(name) == parsed.hash_rihs01(name) == full.hash_rihs01(name)
 
 
+def test_a_table_not_converted_falls_back_to_rosbags_parser(
+        monkeypatch: pytest.MonkeyPatch) -> None:
+    """Should a table need what the conversion leaves to rosbags (a bounded string, ...),
+    both stores are the Jazzy store with the fcw types parsed from the .msg files."""
+    expected = bagio.fcw_typestore().fielddefs['fcw_msgs/msg/Scenario']
+
+    def refuse(tables: object) -> dict:
+        raise bagio.NotConvertibleError('fcw_msgs/msg/Scenario.case_id')
+
+    monkeypatch.setattr(bagio, 'rosbags_fielddefs', refuse)
+    for store in (bagio.fcw_typestore, bagio.fcw_only_typestore):
+        store.cache_clear()
+    try:
+        full, small = bagio.fcw_typestore(), bagio.fcw_only_typestore()
+        assert small is full and 'rosgraph_msgs/msg/Clock' in full.fielddefs
+        assert full.fielddefs['fcw_msgs/msg/Scenario'] == expected
+    finally:
+        for store in (bagio.fcw_typestore, bagio.fcw_only_typestore):
+            store.cache_clear()
+
+
 def test_writer_takes_the_small_store_for_fcw_topics_only(tmp_path: Path) -> None:
     """A bag of the /fcw topics is written from fcw_only_typestore; one with a standard
     topic beside them (the stream engine's /clock) from the Jazzy store."""
