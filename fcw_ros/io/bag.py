@@ -97,9 +97,8 @@ def fcw_typestore() -> Typestore:
     """
     from rosbags.typesys import get_typestore, Stores  # noqa: PLC0415
 
-    try:
-        defs = rosbags_fielddefs(fcw_message_types())
-    except NotConvertibleError:
+    defs = _converted_fielddefs()
+    if defs is None:
         defs = _parsed_fielddefs()
     store = get_typestore(Stores.ROS2_JAZZY)
     store.register({name: value for name, value in defs.items()
@@ -118,21 +117,31 @@ def fcw_only_typestore() -> Typestore:
     """
     from rosbags.typesys import get_typestore, Stores  # noqa: PLC0415
 
-    try:
-        defs = rosbags_fielddefs(fcw_message_types())
-    except NotConvertibleError:
+    defs = _converted_fielddefs()
+    if defs is None:
         return fcw_typestore()
     store = get_typestore(Stores.EMPTY)
     store.register(defs)
     return store
 
 
+@functools.lru_cache(maxsize=1)
+def _converted_fielddefs() -> dict[str, Any] | None:
+    """:func:`rosbags_fielddefs` of the fcw_msgs tables, converted once for both stores;
+    None when a table is not convertible."""
+    try:
+        return rosbags_fielddefs(fcw_message_types())
+    except NotConvertibleError:
+        return None
+
+
 def _writer_typestore(msgtypes: Iterable[str]) -> Typestore:
     """:func:`fcw_only_typestore` when it has every one of ``msgtypes``, else
-    :func:`fcw_typestore` (the stream engine's bag records standard topics too)."""
-    small = fcw_only_typestore()
-    if all(name in small.fielddefs for name in msgtypes):
-        return small
+    :func:`fcw_typestore` (the stream engine's bag records standard topics too; the small
+    store is then not built)."""
+    defs = _converted_fielddefs()
+    if defs is not None and all(name in defs for name in msgtypes):
+        return fcw_only_typestore()
     return fcw_typestore()
 
 

@@ -128,14 +128,15 @@ def test_a_table_not_converted_falls_back_to_rosbags_parser(
         raise bagio.NotConvertibleError('fcw_msgs/msg/Scenario.case_id')
 
     monkeypatch.setattr(bagio, 'rosbags_fielddefs', refuse)
-    for store in (bagio.fcw_typestore, bagio.fcw_only_typestore):
+    cached = (bagio.fcw_typestore, bagio.fcw_only_typestore, bagio._converted_fielddefs)
+    for store in cached:
         store.cache_clear()
     try:
         full, small = bagio.fcw_typestore(), bagio.fcw_only_typestore()
         assert small is full and 'rosgraph_msgs/msg/Clock' in full.fielddefs
         assert full.fielddefs['fcw_msgs/msg/Scenario'] == expected
     finally:
-        for store in (bagio.fcw_typestore, bagio.fcw_only_typestore):
+        for store in cached:
             store.cache_clear()
 
 
