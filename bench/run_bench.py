@@ -19,6 +19,10 @@ Figures (``--only`` picks some; the others keep their earlier entry, with its ow
 - ``reference``: ``bench/bench_reference.py`` (the per-step reference per case, end to end)
   against the core run's wall time per case;
 - ``bag``: ``bench/bench_bag.py`` on the graph run's bag (size, write time, three readers);
+- ``floor``: ``bench/bench_graph_floor.py`` on the graph run's bag: its messages through
+  forked graphs of nodes that only forward them (what rclpy and DDS alone cost the graph;
+  its play beside the core run's time gives the ratio graph / core could reach if the
+  nodes' own work cost what the core's does);
 - ``startup``: ``bench/bench_startup.py`` (each executable's import);
 - ``memory``: ``bench/bench_core.py --population paper --workers 2``: the paper sweep in
   memory (``run_sweep``, no file), the rate the large runs are compared with;
@@ -66,7 +70,7 @@ from typing import Any
 
 ROOT = Path(__file__).resolve().parents[1]
 RESULTS = ROOT / 'bench' / 'results' / 'latest.json'
-FIGURES = ('core', 'graph', 'core_cli', 'reference', 'bag', 'startup', 'memory', 'models',
+FIGURES = ('core', 'graph', 'core_cli', 'reference', 'bag', 'floor', 'startup', 'memory', 'models',
            'report', 'loading', 'scale', 'stream')
 DEFAULT = tuple(f for f in FIGURES if f not in ('scale', 'stream'))
 N_CASES = 2261
@@ -189,7 +193,7 @@ def measure(wanted: set[str], repeat: int, scale_sims: int = SCALE_SIMS) -> dict
     figures: dict[str, Any] = {}
     with tempfile.TemporaryDirectory() as name:
         tmp = Path(name)
-        if wanted & {'core', 'graph', 'core_cli', 'reference', 'bag'}:
+        if wanted & {'core', 'graph', 'core_cli', 'reference', 'bag', 'floor'}:
             figures.update(measure_sweeps(repeat, tmp, wanted | {'core'}))
         if 'reference' in wanted:
             argv = [sys.executable, 'bench/bench_reference.py', '--cases', '100']
@@ -210,6 +214,16 @@ def measure(wanted: set[str], repeat: int, scale_sims: int = SCALE_SIMS) -> dict
             figures['bag'] = _entry(bag['zstd']['size_bytes'] / 1e6,
                                     _shown(argv).replace(str(tmp), 'OUT'), load, unit='MB',
                                     compressions=bag)
+        if 'floor' in wanted and (tmp / 'graph' / 'bag').exists():
+            argv = [sys.executable, 'bench/bench_graph_floor.py', '--bag',
+                    str(tmp / 'graph' / 'bag'), '--repeat', str(repeat)]
+            load = _load()
+            floor = _json_of(argv, tmp, 'floor')
+            del floor['runs']
+            core_s = figures['core']['value'] if 'core' in figures else None
+            figures['floor'] = _entry(floor['play_wall_s'],
+                                      _shown(argv).replace(str(tmp), 'OUT'), load, unit='s',
+                                      core_s=core_s, **floor)
         if 'startup' in wanted:
             argv = [sys.executable, 'bench/bench_startup.py', '--repeat', str(repeat)]
             load = _load()

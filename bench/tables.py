@@ -81,6 +81,18 @@ def _summary(figures: dict[str, Any]) -> list[str]:
             f'{none["write_wall_s"]:.2f} s wall ({zstd["write_cpu_s"]:.2f} / '
             f'{none["write_cpu_s"]:.2f} s CPU); read back whole by mcap, rosbags and '
             f'mcap_scan: {"yes" if readers else "NO"}', bag))
+    floor = figures.get('floor')
+    if floor:
+        core_s = floor.get('core_s')
+        bound = (f'; beside the core run ({core_s:.2f} s), graph / core could be '
+                 f'{(core_s + floor["build_wall_s"] + floor["play_wall_s"]) / core_s:.2f} if '
+                 "the nodes' own work cost what the core's does" if core_s else '')
+        lines.append(_row(
+            "what rclpy and DDS alone cost the graph: the sweep's messages through "
+            f'{floor["workers"]} forked graphs of nodes that only forward them',
+            f'play {floor["play_wall_s"]:.2f} s wall ({floor["play_us_per_case"]:.0f} us per '
+            f'case), graph build {floor["build_wall_s"]:.2f} s (min of {floor["repeat"]})'
+            + bound, floor))
     startup = figures.get('startup')
     if startup:
         rows = startup['executables']

@@ -41,8 +41,8 @@ def test_every_row_names_its_command_and_follows_the_results() -> None:
     table = tables.render('summary', figures)
     rows = [line for line in table.splitlines()[2:] if line.startswith('|')]
     assert len(rows) == len([k for k in figures if k in (
-        'core', 'graph', 'core_cli', 'reference', 'bag', 'startup', 'memory', 'models',
-        'report', 'loading', 'scale', 'stream')])
+        'core', 'graph', 'core_cli', 'reference', 'bag', 'floor', 'startup', 'memory',
+        'models', 'report', 'loading', 'scale', 'stream')])
     assert all(line.count('`') >= 2 for line in rows)   # a command in every row
     for key, entry in figures.items():
         assert entry['command'] and entry['commit'] and entry['measured'], key
