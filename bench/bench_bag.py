@@ -9,7 +9,13 @@ the graph once to record one) are read into memory, then written again through
 timestamps, one ``write`` per message, then ``close``: summary, metadata.yaml and the
 chunk CRCs), once per compression and repetition in turn; the figures are the minimum
 wall and CPU time over the repetitions, and the time spent in the ``write`` calls alone
-(what the recording node waits for: the writer thread does the rest beside it). Each
+(what the recording node waits for: the writer thread does the rest beside it).
+
+Beside them, as the baseline of "no slower to write than today" (issue 21), the writer the
+recording node had on the day the issue was filed (before ab0f3b5): rosbags'
+``rosbag2.Writer`` uncompressed, its ``write`` called for every message in the recording
+node's own thread, then ``close`` and, as that recorder's ``close`` did, the chunk CRCs by
+:func:`fcw_ros.io.mcap_scan.add_chunk_crcs` reading the chunks back (``synchronous``). Each
 written bag is then read back whole by the ``mcap`` library
 (``make_reader(...).iter_messages()``), by ``rosbags`` (``rosbag2.Reader.messages()``)
 and by the project's damaged-bag reader (:func:`fcw_ros.io.mcap_scan.scan_mcap`), and
@@ -34,8 +40,15 @@ from typing import Any
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from fcw_ros.io.bag import BagRecorder, CHUNK_COMPRESSIONS, FCW_TOPICS  # noqa: E402
-from fcw_ros.io.mcap_scan import scan_mcap  # noqa: E402
+from fcw_ros.io.bag import (  # noqa: E402
+    BAG_VERSION,
+    BagRecorder,
+    CHUNK_COMPRESSIONS,
+    fcw_only_typestore,
+    FCW_TOPICS,
+    reliable_qos,
+)
+from fcw_ros.io.mcap_scan import add_chunk_crcs, scan_mcap  # noqa: E402
 
 Message = tuple[str, int, bytes]
 
@@ -72,6 +85,33 @@ def _write(path: Path, messages: list[Message], compression: str) -> float:
         return time.perf_counter() - start
 
 
+#: The name of the issue day's writer in the figures (module doc).
+SYNCHRONOUS = 'synchronous'
+
+
+def _write_synchronous(path: Path, messages: list[Message]) -> float:
+    """The issue day's recorder (module doc): rosbags' writer, uncompressed, every message
+    written in the caller's thread, the chunk CRCs added after ``close``; the wall time in
+    the ``write`` calls."""
+    from rosbags.rosbag2 import StoragePlugin, Writer  # noqa: PLC0415
+
+    store = fcw_only_typestore()
+    writer = Writer(path, version=BAG_VERSION, storage_plugin=StoragePlugin.MCAP)
+    writer.open()
+    try:
+        connections = {topic: writer.add_connection(topic, msgtype, typestore=store,
+                                                    offered_qos_profiles=[reliable_qos(1000)])
+                       for topic, msgtype in FCW_TOPICS.items()}
+        start = time.perf_counter()
+        for topic, stamp, raw in messages:
+            writer.write(connections[topic], stamp, raw)
+        in_calls = time.perf_counter() - start
+    finally:
+        writer.close()
+    add_chunk_crcs(path / f'{path.name}.mcap')
+    return in_calls
+
+
 def _read_mcap(path: Path) -> list[bytes]:
     from mcap.reader import make_reader  # noqa: PLC0415
 
@@ -94,21 +134,27 @@ def _read_scan(path: Path) -> list[bytes]:
 
 
 def measure(messages: list[Message], repeat: int, tmp: Path) -> dict[str, Any]:
-    """Write, size and read figures per compression (``'none'`` for ``''``)."""
+    """Write, size and read figures per compression (``'none'`` for ``''``) and of the
+    issue day's writer (:data:`SYNCHRONOUS`)."""
     originals = sorted(raw for _, _, raw in messages)
     out: dict[str, Any] = {}
-    walls: dict[str, list[float]] = {c: [] for c in CHUNK_COMPRESSIONS}
-    cpus: dict[str, list[float]] = {c: [] for c in CHUNK_COMPRESSIONS}
-    calls: dict[str, list[float]] = {c: [] for c in CHUNK_COMPRESSIONS}
+    writers = (*CHUNK_COMPRESSIONS, SYNCHRONOUS)
+    walls: dict[str, list[float]] = {c: [] for c in writers}
+    cpus: dict[str, list[float]] = {c: [] for c in writers}
+    calls: dict[str, list[float]] = {c: [] for c in writers}
     for rep in range(repeat):
-        order = CHUNK_COMPRESSIONS if rep % 2 == 0 else CHUNK_COMPRESSIONS[::-1]
+        order = writers if rep % 2 == 0 else writers[::-1]
         for compression in order:
             path = tmp / f'bag-{compression or "none"}-{rep}'
-            wall, cpu, in_calls = _timed(lambda p=path, c=compression: _write(p, messages, c))
+            if compression == SYNCHRONOUS:
+                wall, cpu, in_calls = _timed(lambda p=path: _write_synchronous(p, messages))
+            else:
+                wall, cpu, in_calls = _timed(lambda p=path, c=compression: _write(p, messages,
+                                                                                  c))
             walls[compression].append(wall)
             cpus[compression].append(cpu)
             calls[compression].append(in_calls)
-    for compression in CHUNK_COMPRESSIONS:
+    for compression in writers:
         bag = tmp / f'bag-{compression or "none"}-0'
         mcap_file = bag / f'{bag.name}.mcap'
         row: dict[str, Any] = {
