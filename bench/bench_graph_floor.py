@@ -13,10 +13,15 @@ the player at most ``--max-in-flight`` cases ahead of the outcomes, but each nod
 nothing except publish the next recorded message of its output topic:
 
 - case_player publishes ``/fcw/scenario`` and takes ``/fcw/outcomes`` (flow control);
-- sensor: ``/fcw/scenario`` in, ``/fcw/detections`` out; fcw: detections in, ``/fcw/warnings``
-  out; driver_model: warnings in, ``/fcw/brake_commands`` out;
-- evaluator: scenario, warnings, brake commands and detections in (the ten deliveries per
-  case of the sweep), ``/fcw/outcomes`` out on each brake command.
+- sensor: ``/fcw/scenario`` in, ``/fcw/detections`` out on each;
+- fcw: the scenario and the detections in, ``/fcw/warnings`` out on each detections;
+- driver_model: the scenario and the warnings in, ``/fcw/brake_commands`` out on each
+  warnings;
+- evaluator: scenario, warnings, brake commands and detections in, ``/fcw/outcomes`` out on
+  each brake commands.
+
+These are the sweep's subscriptions (the fcw and driver_model nodes take the scenario too):
+five messages published and ten deliveries per case.
 
 No message is encoded, decoded or recorded and no core function runs, so the figure is the
 floor that the ROS 2 transport (rclpy, rmw, Fast DDS, the executor's dispatch) sets for the
@@ -155,13 +160,15 @@ def _graph(messages: Messages, depth: int, max_in_flight: int) -> dict[str, floa
 
     nodes = [Forward('evaluator', (SCENARIO_TOPIC, WARNINGS_TOPIC, BRAKE_COMMANDS_TOPIC,
                                    DETECTIONS_TOPIC), BRAKE_COMMANDS_TOPIC, OUTCOMES_TOPIC),
-             Forward('driver_model', (WARNINGS_TOPIC,), WARNINGS_TOPIC, BRAKE_COMMANDS_TOPIC),
-             Forward('fcw', (DETECTIONS_TOPIC,), DETECTIONS_TOPIC, WARNINGS_TOPIC),
+             Forward('driver_model', (SCENARIO_TOPIC, WARNINGS_TOPIC), WARNINGS_TOPIC,
+                     BRAKE_COMMANDS_TOPIC),
+             Forward('fcw', (SCENARIO_TOPIC, DETECTIONS_TOPIC), DETECTIONS_TOPIC,
+                     WARNINGS_TOPIC),
              Forward('sensor', (SCENARIO_TOPIC,), SCENARIO_TOPIC, DETECTIONS_TOPIC)]
     player = Player()
     for node in (*nodes, player):
         executor.add_node(node)
-    matched = {player.out: 2, nodes[3].out: 2, nodes[2].out: 2, nodes[1].out: 1,
+    matched = {player.out: 4, nodes[3].out: 2, nodes[2].out: 2, nodes[1].out: 1,
                nodes[0].out: 1}   # the subscribers of each publisher, as in the sweep
     deadline = time.monotonic() + 30.0
     while any(p.get_subscription_count() < k for p, k in matched.items()):
