@@ -25,7 +25,7 @@ five messages published and ten deliveries per case.
 
 No message is encoded, decoded or recorded and no core function runs, so the figure is the
 floor that the ROS 2 transport (rclpy, rmw, Fast DDS, the executor's dispatch) sets for the
-sweep's traffic: the graph engine cannot be faster than the core by less than this. Printed
+sweep's traffic: what a graph of the same shape pays on top of its nodes' work. Printed
 and in ``--json``: per worker, the time to build its graph (nodes created and matched) and
 the time to play (first scenario to last outcome), wall and CPU; the slowest worker's play
 per case; and the whole parallel part in the parent (fork to the last worker's end; rclpy and

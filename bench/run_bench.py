@@ -21,8 +21,7 @@ Figures (``--only`` picks some; the others keep their earlier entry, with its ow
 - ``bag``: ``bench/bench_bag.py`` on the graph run's bag (size, write time, three readers);
 - ``floor``: ``bench/bench_graph_floor.py`` on the graph run's bag: its messages through
   forked graphs of nodes that only forward them (what rclpy and DDS alone cost the graph;
-  its play beside the core run's time gives the ratio graph / core could reach if the
-  nodes' own work cost what the core's does);
+  the tables show the core run with only its build and play added);
 - ``startup``: ``bench/bench_startup.py`` (each executable's import);
 - ``memory``: ``bench/bench_core.py --population paper --workers 2``: the paper sweep in
   memory (``run_sweep``, no file), the rate the large runs are compared with;

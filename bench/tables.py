@@ -89,9 +89,9 @@ def _summary(figures: dict[str, Any]) -> list[str]:
     floor = figures.get('floor')
     if floor:
         core_s = floor.get('core_s')
-        bound = (f'; beside the core run ({core_s:.2f} s), graph / core could be '
-                 f'{(core_s + floor["build_wall_s"] + floor["play_wall_s"]) / core_s:.2f} if '
-                 "the nodes' own work cost what the core's does" if core_s else '')
+        bound = (f'; the core run ({core_s:.2f} s) with only these added: '
+                 f'{(core_s + floor["build_wall_s"] + floor["play_wall_s"]) / core_s:.2f}x'
+                 if core_s else '')
         lines.append(_row(
             "what rclpy and DDS alone cost the graph: the sweep's messages through "
             f'{floor["workers"]} forked graphs of nodes that only forward them',
