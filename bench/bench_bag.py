@@ -53,7 +53,9 @@ from fcw_ros.io.mcap_scan import add_chunk_crcs, scan_mcap  # noqa: E402
 Message = tuple[str, int, bytes]
 
 
-def _record_sweep_bag(tmp: Path) -> Path:
+def record_sweep_bag(tmp: Path) -> Path:
+    """Run ``sweep --out TMP/sweep`` (the graph, the default population) and give its bag
+    (also the bag of ``bench_graph_floor.py``)."""
     out = tmp / 'sweep'
     env = {**os.environ, 'PYTHONPATH': str(ROOT)}
     env.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
@@ -62,7 +64,9 @@ def _record_sweep_bag(tmp: Path) -> Path:
     return out / 'bag'
 
 
-def _messages(bag: Path) -> list[Message]:
+def recorded_messages(bag: Path) -> list[Message]:
+    """Every message of a bag as recorded: (topic, timestamp, serialised bytes), in the
+    order rosbags reads them."""
     from rosbags.rosbag2 import Reader  # noqa: PLC0415
 
     with Reader(bag) as reader:
@@ -179,8 +183,8 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     with tempfile.TemporaryDirectory() as name:
         tmp = Path(name)
-        bag = args.bag or _record_sweep_bag(tmp)
-        messages = _messages(bag)
+        bag = args.bag or record_sweep_bag(tmp)
+        messages = recorded_messages(bag)
         figures = {'source_bag': str(args.bag or 'recorded by sweep (graph)'),
                    'load_average_1min': os.getloadavg()[0],
                    'compressions': measure(messages, args.repeat, tmp)}

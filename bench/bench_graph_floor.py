@@ -44,7 +44,6 @@ import json
 import multiprocessing
 import os
 from pathlib import Path
-import subprocess
 import sys
 import tempfile
 import time
@@ -52,6 +51,8 @@ from typing import Any
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
+
+from bench_bag import record_sweep_bag, recorded_messages  # noqa: E402 (beside this file)
 
 from fcw_ros.engines.graph import graph_depth  # noqa: E402
 from fcw_ros.io.bag import (  # noqa: E402
@@ -68,28 +69,16 @@ TOPICS = (SCENARIO_TOPIC, DETECTIONS_TOPIC, WARNINGS_TOPIC, BRAKE_COMMANDS_TOPIC
 Messages = dict[str, list[bytes]]
 
 
-def _record_sweep_bag(tmp: Path) -> Path:
-    out = tmp / 'sweep'
-    env = {**os.environ, 'PYTHONPATH': str(ROOT)}
-    env.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
-    subprocess.run([sys.executable, '-m', 'fcw_ros.app.sweep', '--out', str(out), '--quiet'],
-                   check=True, env=env)
-    return out / 'bag'
-
-
 def read_messages(bag: Path) -> Messages:
     """Every message of the bag's five topics (serialised, as recorded), per topic in the
     order rosbags reads them.
 
     :raises ValueError: when the topics do not have one message per case each
     """
-    from rosbags.rosbag2 import Reader  # noqa: PLC0415
-
     messages: Messages = {topic: [] for topic in TOPICS}
-    with Reader(bag) as reader:
-        for connection, _, raw in reader.messages():
-            if connection.topic in messages:
-                messages[connection.topic].append(bytes(raw))
+    for topic, _, raw in recorded_messages(bag):
+        if topic in messages:
+            messages[topic].append(raw)
     counts = {topic: len(found) for topic, found in messages.items()}
     if len(set(counts.values())) != 1 or not counts[SCENARIO_TOPIC]:
         raise ValueError(f'{bag}: not one message per case on each topic: {counts}')
@@ -266,7 +255,7 @@ def main(argv: list[str] | None = None) -> int:
     if args.workers < 1 or args.repeat < 1:
         parser.error('--workers and --repeat must be at least 1')
     with tempfile.TemporaryDirectory() as name:
-        bag = args.bag or _record_sweep_bag(Path(name))
+        bag = args.bag or record_sweep_bag(Path(name))
         messages = read_messages(bag)
     figures = {'source_bag': str(args.bag or 'recorded by sweep (graph)'),
                'load_average_1min': os.getloadavg()[0],
